@@ -4,7 +4,7 @@ Per call: one `rr.log` per value (what naive logging of a plant step costs) agai
 (one row into shared memory) and the writer process's own cost per row, which is off the loop.
 
 Lateness: a 1 ms plant-like loop (a plant step, a sensor reading every 10 ms) and a 10 ms ECU-like loop (a core
-step) run at the same time in two processes, as the real ones do, with absolute deadlines (bench/deadline_loop.py
+step) run at the same time in two processes, as the real ones do, with absolute deadlines (node/deadline_loop.py
 style), each with its recorder and writer process. Both alternate one-second windows without and with logging on
 a shared schedule, so that off and on see the same machine (a virtual machine's stalls hit both alike); the
 figures pool the windows of each kind.

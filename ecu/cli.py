@@ -7,7 +7,7 @@ from pathlib import Path
 
 from can import CanError
 
-from dbc.lifecycle import CLOCKS
+from node.lifecycle import CLOCKS
 from rrlog import add_arguments, from_args
 from typedtoml import ConfigError, parse_sets
 

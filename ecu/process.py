@@ -1,7 +1,7 @@
 """The ECU as a process on a CAN bus: the pure core behind the DBC codec, on its own clock.
 
 ``realtime``: a fixed-rate loop on absolute deadlines at the core's period, phase-shifted by ``phase_s`` after the
-start time (overrun policy: skip, see dbc.realtime). Each cycle takes the frames that arrived, feeds them at their
+start time (overrun policy: skip, see node.realtime). Each cycle takes the frames that arrived, feeds them at their
 arrival time (so the E2E and timeout checks see when they came, not when the loop got to them), steps the core and
 sends the commands that are due. The core steps once per new sensor sample (see Sample): a cycle that finds none
 waits up to SAMPLE_WAIT_S for it, then holds and re-sends the last commands; one that finds several (after a late
@@ -27,9 +27,9 @@ from pathlib import Path
 import can
 
 from dbc.codec import frame_id
-from dbc.lifecycle import Node, open_node
-from dbc.realtime import RateKeeper, stats
-from dbc.transport import send_frame
+from node.lifecycle import Node, open_node
+from node.realtime import RateKeeper, stats
+from node.transport import send_frame
 from rrlog import Target, recorder_for
 
 from .calibration import load_tuning, load_vehicle_model

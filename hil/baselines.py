@@ -1,6 +1,6 @@
 """The run's baselines, measured right after it on the same machine and transport, in a process of their own with
-the same real-time setup as the run's processes: a bare absolute-deadline loop at each period (bench.deadline_loop)
-and a bare python-can ping-pong round trip (bench.pingpong). Prints one JSON object.
+the same real-time setup as the run's processes: a bare absolute-deadline loop at each period (node.deadline_loop)
+and a bare python-can ping-pong round trip (node.pingpong). Prints one JSON object.
 
     python -m hil.baselines --spec udp:239.74.163.2:43113 --period 0.01 --period 0.001 [--rt]
 """
@@ -20,8 +20,8 @@ def name(period_s: float) -> str:
 
 
 def measure(spec: str, periods: list[float], rt: bool, cpu: int | None = None) -> dict:
-    from bench import deadline_loop, pingpong
-    from dbc.realtime import realtime_setup
+    from node import deadline_loop, pingpong
+    from node.realtime import realtime_setup
     out: dict = {"rt_setup": realtime_setup(cpu) if rt else None}
     for p in periods:
         out[name(p)] = deadline_loop.run(p, max(100, int(round(WALL_PER_LOOP_S / p))))

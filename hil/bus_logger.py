@@ -13,8 +13,8 @@ import can
 
 from dbc.codec import Parser, build_spec, load_database
 from dbc.filters import senders
-from dbc.realtime import arrival_time
-from dbc.transport import open_bus
+from node.realtime import arrival_time
+from node.transport import open_bus
 
 POLL_S = 0.05
 FLUSH_S = 0.5

@@ -1,7 +1,7 @@
 """The harness's child processes: started with subprocess, their output logged, every wait bounded.
 
 A child prints READY when it is set up; the harness then writes the run's start time to its stdin (see
-dbc.lifecycle). Stopping escalates: wait for the child to end by itself, then SIGTERM, then SIGKILL, each with a
+node.lifecycle). Stopping escalates: wait for the child to end by itself, then SIGTERM, then SIGKILL, each with a
 time limit, so a hung child is never waited on for ever.
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ import threading
 import time
 from pathlib import Path
 
-from dbc.lifecycle import DUMP_SIGNAL, READY
+from node.lifecycle import DUMP_SIGNAL, READY
 
 
 def ended_text(code: int) -> str:

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from dbc.lifecycle import CLOCKS
+from node.lifecycle import CLOCKS
 from ecu.calibration import MODES
 from rrlog.target import DEFAULT_LIVE
 from typedtoml import ConfigError, parse_sets

@@ -3,7 +3,7 @@ DBC codec.
 
 ``realtime``: one plant step per 1 ms on absolute deadlines. Each step sends the sensor frames due at their DBC cycle
 time, takes the command frames that arrived (fed at the plant's time), applies the latest requests and integrates.
-Overrun policy (dbc.realtime): late steps catch up back to back, at most MAX_BURST_STEPS of them (one ECU period:
+Overrun policy (node.realtime): late steps catch up back to back, at most MAX_BURST_STEPS of them (one ECU period:
 the plant must not run far ahead of commands the ECU had no chance to send); a longer stall slips the schedule by
 whole sensor cycles instead, so the phase against the ECU's cycle is kept and simulated time lags the wall clock by
 the slips, which are counted. Commands missing beyond their timeout fall back safely (PlantFrames.requests): no
@@ -28,10 +28,10 @@ from pathlib import Path
 import can
 
 from dbc.codec import frame_id, received
-from dbc.lifecycle import Node, open_node
-from dbc.realtime import RateKeeper, stats
+from node.lifecycle import Node, open_node
+from node.realtime import RateKeeper, stats
 from dbc.schedule import Schedule
-from dbc.transport import send_frame
+from node.transport import send_frame
 from rrlog import Target, recorder_for
 
 from .frames import PlantFrames

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from dbc.transport import vcan_ready
+from node.transport import vcan_ready
 
 VCAN_OK, VCAN_WHY = vcan_ready()
 

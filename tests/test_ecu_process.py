@@ -12,8 +12,8 @@ import time
 import can
 import numpy as np
 
-from dbc.realtime import RateKeeper
-from dbc.transport import open_bus
+from node.realtime import RateKeeper
+from node.transport import open_bus
 from hil.calibrate import write_for
 from hil_support import ROOT, WALL_CLOCK, read_csv_bools
 from plant_sim.frames import PlantFrames

@@ -13,7 +13,7 @@ import pytest
 
 from dbc.codec import Packer, Parser
 from dbc.filters import rx_filters
-from dbc.transport import open_bus
+from node.transport import open_bus
 from hil_support import assert_health, hil_run, inproc_subprocess, load, truth, vm_env, wire_free
 
 pytestmark = pytest.mark.vcan

@@ -12,9 +12,9 @@ import pytest
 
 from dbc.codec import Packer, Parser
 from dbc.filters import rx_filters
-from dbc.realtime import RateKeeper, arrival_time, realtime_release, realtime_setup, stats
-from dbc.rx_queue import RxQueue
-from dbc.transport import open_bus
+from node.realtime import RateKeeper, arrival_time, realtime_release, realtime_setup, stats
+from node.rx_queue import RxQueue
+from node.transport import open_bus
 
 
 class FakeClock:

@@ -10,8 +10,8 @@ from collections import Counter
 import can
 import pytest
 
-from dbc.transport import SPEC_FORMS, SpecError, describe_auto, open_bus, vcan_ready
-from dbc.udp_loopback import DEFAULT_GROUP, DEFAULT_PORT, UdpLoopbackBus
+from node.transport import SPEC_FORMS, SpecError, describe_auto, open_bus, vcan_ready
+from node.udp_loopback import DEFAULT_GROUP, DEFAULT_PORT, UdpLoopbackBus
 
 CLASSIC = [
     can.Message(arbitration_id=0x000, is_extended_id=False, data=b""),

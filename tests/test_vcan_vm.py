@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from dbc.transport import vcan_ready
+from node.transport import vcan_ready
 from hil_support import ROOT, WALL_CLOCK, seed_numba_cache
 
 pytestmark = WALL_CLOCK

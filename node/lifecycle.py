@@ -15,6 +15,12 @@ import sys
 import time
 from pathlib import Path
 
+from dbc.filters import rx_filters
+
+from .realtime import realtime_release, realtime_setup
+from .rx_queue import RxQueue
+from .transport import open_bus
+
 READY = "READY"
 CLOCKS = ("realtime", "lockstep")        # paced by the wall clock, or by the other node's frames
 DUMP_SIGNAL = signal.SIGUSR1
@@ -91,10 +97,6 @@ def should_stop(stop: StopFlag, watch: ParentWatch) -> bool:
 def open_node(node: str, spec: str, rt: bool, cpu: int | None):
     """A process's side of the bus: the optional real-time setup first (the reader thread inherits it), the bus
     with the DBC's receive filters for `node` (e.g. "ECU"), and its reader thread. (rt_setup, bus, description, rx)."""
-    from .filters import rx_filters
-    from .realtime import realtime_setup
-    from .rx_queue import RxQueue
-    from .transport import open_bus
     name = node.lower()
     setup = realtime_setup(cpu) if rt else None
     if setup:
@@ -122,7 +124,6 @@ class Node:
         return should_stop(self.stop, self.watch)
 
     def run(self) -> int:
-        from .realtime import realtime_release
         try:
             self.t0 = wait_for_start(self.stop) if self.cfg.wait_start else time.monotonic()
         except Stopped as why:

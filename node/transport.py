@@ -13,7 +13,7 @@ Buses are created only through ``can.Bus``; a *spec* string says which:
 ``socketcan:CHANNEL``
     SocketCAN, e.g. ``socketcan:vcan0`` or ``socketcan:can0``.
 ``udp:GROUP:PORT``
-    UDP multicast confined to loopback (see ``dbc.udp_loopback``).
+    UDP multicast confined to loopback (see ``node.udp_loopback``).
 ``virtual:CHANNEL``
     python-can's in-process virtual bus (tests within one process).
 
@@ -47,7 +47,7 @@ from typing import Any
 import can
 from can.util import load_environment_config, load_file_config
 
-from dbc.udp_loopback import DEFAULT_GROUP, DEFAULT_PORT, check_group
+from node.udp_loopback import DEFAULT_GROUP, DEFAULT_PORT, check_group
 
 VCAN = "vcan0"
 SPEC_FORMS = ("auto", "config", "socketcan:CHANNEL", "udp:GROUP:PORT", "virtual:CHANNEL")

@@ -4,7 +4,7 @@ Deadlines follow the ideal schedule (next += period), so lateness never
 accumulates; each wake-up's lateness against its deadline is recorded.
 Later loop timings are divided by these figures.
 
-    python -m bench.deadline_loop --period 0.001 -n 5000
+    python -m node.deadline_loop --period 0.001 -n 5000
 """
 
 from __future__ import annotations

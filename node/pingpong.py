@@ -5,7 +5,7 @@ An echo process answers every ping frame; the timing process sends one
 divided by these figures. The spec must reach another process (udp,
 socketcan, config; not virtual).
 
-    python -m bench.pingpong --spec udp:239.74.163.2:43113 -n 2000
+    python -m node.pingpong --spec udp:239.74.163.2:43113 -n 2000
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import time
 import can
 import numpy as np
 
-from dbc.transport import open_bus
+from node.transport import open_bus
 
 PING_ID, PONG_ID, STOP_ID = 0x7E0, 0x7E8, 0x7EF
 REPLY_TIMEOUT_S = 1.0
@@ -82,7 +82,7 @@ def run(spec: str = "auto", count: int = 2000, warmup: int = 100) -> dict:
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--spec", default="auto", help="transport spec (see dbc.transport)")
+    parser.add_argument("--spec", default="auto", help="transport spec (see node.transport)")
     parser.add_argument("-n", "--count", type=int, default=2000, help="timed round trips")
     args = parser.parse_args(argv)
     result = run(args.spec, args.count)
