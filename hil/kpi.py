@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 
+from common.units import G
+from common.wheels import WHEELS
 from ecu.calibration import Reference, VehicleModel
 from ecu.reference import desired_yaw_rate
 from plant_sim import course
-from plant_sim import layout as L
-from plant_sim.derived import G
 from plant_sim.params import Vehicle
 from plant_sim.scenario import Scenario
 
@@ -29,10 +29,10 @@ def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
     sel = t >= start_s
     steered = bool(sel.any())                       # False when the run ended before the steering began
     err = (c["yaw_rate_radps"] - reference_yaw_rate(c, vm, ref))[sel]
-    p = np.column_stack([c[f"brake_pressure_{w}_pa"] for w in L.WHEELS])
-    tb = np.column_stack([c[f"brake_torque_{w}_nm"] for w in L.WHEELS])
-    om = np.column_stack([c[f"omega_{w}_radps"] for w in L.WHEELS])
-    esp_p = np.column_stack([c[f"brake_request_{w}_pa"] for w in L.WHEELS])
+    p = np.column_stack([c[f"brake_pressure_{w}_pa"] for w in WHEELS])
+    tb = np.column_stack([c[f"brake_torque_{w}_nm"] for w in WHEELS])
+    om = np.column_stack([c[f"omega_{w}_radps"] for w in WHEELS])
+    esp_p = np.column_stack([c[f"brake_request_{w}_pa"] for w in WHEELS])
     dt = t[1] - t[0]
     afs = c["afs_angle_rad"][sel]
     peak_beta = float(np.max(np.abs(c["sideslip_rad"])))

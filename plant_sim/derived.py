@@ -1,5 +1,5 @@
 """Values derived from a vehicle's parameters: static loads, sprung-mass properties, effective axle cornering
-stiffnesses, understeer gradient, roll gradient, and the packed parameter vector of the compiled model.
+stiffnesses, understeer gradient, roll gradient.
 
 Everything here is closed-form theory, independent of the simulation, so tests can compare the two.
 """
@@ -8,13 +8,10 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-import numpy as np
+from common.units import G
 
-from . import layout as L
-from .params import Axle, Tyre, Vehicle
-from .tmeasy import N_TYRE, force_param, pack_tyre
-
-G = 9.81
+from .params import Tyre, Vehicle
+from .tyre_params import force_param
 
 
 @dataclass(frozen=True)
@@ -158,55 +155,3 @@ def _roll_gradients(veh, ms, hs, xs, hwc_f, hwc_r, lf, lr):
     phi = (ms * ay * arm + sum(k * g / (k + t) for k, g, t in zip(ks, geo, kt))) / (series - ms * G * arm)
     susp = [(t * phi - g) / (t + k) for k, g, t in zip(ks, geo, kt)]
     return {"body": phi / ay, "susp_f": susp[0] / ay, "susp_r": susp[1] / ay, "ks_f": ks[0], "ks_r": ks[1]}
-
-
-def pack_vehicle(veh: Vehicle) -> np.ndarray:
-    """The flat parameter vector the compiled model reads (indices in `layout`)."""
-    d = derive(veh)
-    s = veh.spec
-    p = np.zeros(L.P_TYRE + 4 * N_TYRE)
-    p[L.P_MC] = d.sprung_mass_kg
-    p[L.P_IC:L.P_IC + 3] = d.chassis_inertia_kgm2
-    p[L.P_G] = G
-    a_s = d.sprung_cg_to_front_axle_m
-    b_s = s.body.wheelbase_m - a_s
-    axles: tuple[Axle, ...] = (s.front, s.front, s.rear, s.rear)
-    tyres = (veh.front_tyre, veh.front_tyre, veh.rear_tyre, veh.rear_tyre)
-    for i, (ax, ty) in enumerate(zip(axles, tyres)):
-        front = i < 2
-        side = 1.0 if i % 2 == 0 else -1.0
-        sign = -1.0 if front else 1.0         # understeer sign of roll and compliance steer
-        p[L.P_MK + i] = ax.unsprung_mass_kg
-        p[L.P_AX + i] = a_s if front else -b_s
-        p[L.P_AY + i] = side * ax.track_m / 2
-        p[L.P_AZ + i] = d.wheel_centre_heights_m[i] - d.sprung_cg_height_m
-        p[L.P_PRELOAD + i] = d.static_wheel_loads_n[i] - ax.unsprung_mass_kg * G
-        p[L.P_KS + i] = ax.spring_rate_npm
-        p[L.P_CBUMP + i] = ax.damper_bump_nspm
-        p[L.P_CREB + i] = ax.damper_rebound_nspm
-        p[L.P_KARB + i] = ax.antiroll_nmprad / ax.track_m ** 2
-        p[L.P_HRC + i] = ax.roll_center_height_m
-        p[L.P_CLEAR_BUMP + i] = ax.bump_stop_clearance_m
-        p[L.P_CLEAR_REB + i] = ax.rebound_stop_clearance_m
-        p[L.P_KSTOP + i] = ax.stop_rate_npm
-        p[L.P_ROLL_STEER + i] = sign * ax.roll_steer
-        p[L.P_COMPLIANCE + i] = sign * ax.compliance_steer_radpn
-        p[L.P_KBRAKE + i] = ax.brake_gain_nmpbar / 1e5
-        share = s.powertrain.front_drive_fraction if front else 1.0 - s.powertrain.front_drive_fraction
-        p[L.P_DRIVE_SPLIT + i] = share / 2
-        p[L.P_FRONT_WHEEL + i] = 1.0 if front else 0.0
-        p[L.P_TYRE + i * N_TYRE:L.P_TYRE + (i + 1) * N_TYRE] = pack_tyre(ty)
-    st, br = s.steering, s.brakes
-    p[L.P_STEER_RATIO] = st.ratio
-    p[L.P_MAX_STEER] = math.radians(st.max_road_wheel_deg)
-    p[L.P_AFS_MAX] = math.radians(st.afs_max_deg)
-    p[L.P_AFS_RATE] = math.radians(st.afs_rate_dps)
-    p[L.P_AFS_TAU] = st.afs_time_constant_s
-    p[L.P_PMAX] = br.max_pressure_bar * 1e5
-    p[L.P_BRAKE_TAU] = br.time_constant_s
-    p[L.P_BRAKE_DELAY] = br.delay_s
-    p[L.P_BUILD_RATE] = br.build_rate_barps * 1e5
-    p[L.P_RELEASE_RATE] = br.release_rate_barps * 1e5
-    p[L.P_DRAG] = 0.5 * s.aero.air_density_kgpm3 * s.aero.drag_area_m2
-    p[L.P_MAX_DRIVE] = s.powertrain.max_drive_torque_nm
-    return p

@@ -9,47 +9,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from . import layout as L
-
-# steering profile types
-ST_NONE, ST_STEP, ST_RAMP, ST_SINE, ST_SINE_DWELL, ST_PATH = 0, 1, 2, 3, 4, 5
-STEER_TYPES = {"none": ST_NONE, "step": ST_STEP, "ramp": ST_RAMP, "sine": ST_SINE,
-               "sine_with_dwell": ST_SINE_DWELL, "path": ST_PATH}
-
-# driver parameter vector
-D_STEER_TYPE = 0
-D_START = 1            # s
-D_AMP = 2              # handwheel amplitude, rad (sign gives the first direction)
-D_FREQ = 3             # Hz
-D_RATE = 4             # handwheel rate for steps and ramps, rad/s
-D_DWELL = 5            # s
-D_CYCLES = 6           # number of sine periods
-D_HW_MAX = 7           # handwheel angle limit, rad
-D_GAIN = 8             # path follower: lateral-error gain of the Stanley law, 1/s
-D_POINT = 9            # path follower: its reference point this far ahead of the CG, m
-D_STEER_LAG = 10       # s, first-order lag of the path follower's hands
-D_WHEELBASE = 11       # m
-D_RATIO = 12           # steering ratio
-D_SPEED_MODE = 13      # 0 coast, 1 hold the target speed until D_RELEASE
-D_TARGET = 14          # m/s
-D_RELEASE = 15         # s: throttle released at this time
-D_KP = 16              # N m per m/s
-D_KI = 17              # N m per m
-D_BRAKE_P = 18         # pedal (master-cylinder) pressure, Pa
-D_BRAKE_START = 19     # s
-D_BRAKE_RATE = 20      # Pa/s
-D_BRAKE_END = 21       # s (released at this time)
-D_HW_RATE_MAX = 22     # rad/s, the driver's fastest hand
-D_KUS = 23             # understeer gradient the driver has learnt, rad per m/s^2
-D_FF_PREVIEW = 24      # s: the curvature feed-forward looks this far ahead
-N_DRIVER = 25
-
-# driver state
-DS_SPEED_INT = 0       # speed-error integral, m
-DS_HW = 1              # handwheel angle held by the path follower, rad
-N_DRIVER_STATE = 2
+from .jit import njit
+from .layout import (D_AMP, D_BRAKE_END, D_BRAKE_P, D_BRAKE_RATE, D_BRAKE_START, D_CYCLES, D_DWELL, D_FF_PREVIEW,
+                     D_FREQ, D_GAIN, D_HW_MAX, D_HW_RATE_MAX, D_KI, D_KP, D_KUS, D_POINT, D_RATE, D_RATIO, D_RELEASE,
+                     D_SPEED_MODE, D_START, D_STEER_LAG, D_STEER_TYPE, D_TARGET, D_WHEELBASE, DS_HW, DS_SPEED_INT,
+                     N_DRIVER_STATE, ST_NONE, ST_PATH, ST_RAMP, ST_SINE, ST_SINE_DWELL, ST_STEP)
 
 
 @njit(cache=True)

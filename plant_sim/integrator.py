@@ -7,17 +7,18 @@ new speeds. Two parts are not smooth enough for plain Euler and are treated spec
 - tyre deflections: linear in themselves (e' = -a e + b) with a fast time constant at standstill, so they are
   advanced by the trapezoidal rule on that linear part, e+ = (e (1 - a h/2) + h b) / (1 + a h/2): A-stable and
   more accurate than backward Euler at the slow rates of rolling tyres.
-Actuators (AFS, brake hydraulics, transport delay) are discrete-time subsystems advanced in the same step.
+Actuators (plant_sim.actuators: AFS, brake hydraulics with their transport delay) are discrete-time subsystems
+advanced in the same step.
 """
 from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from . import actuators
 from . import layout as L
-from .model import (WS_ACC, WS_ROT, WS_TAU, WS_TBCAP, WS_XA, WS_XB, WS_YA, WS_YB, evaluate)
-from .tmeasy import N_TYRE, T_J
+from .jit import njit
+from .layout import N_TYRE, T_J
+from .model import WS_ACC, WS_ROT, WS_TAU, WS_TBCAP, WS_XA, WS_XB, WS_YA, WS_YB, evaluate
 
 
 @njit(cache=True)
@@ -38,8 +39,7 @@ def step(x, ring, u, p, road, h, xn, y, ws):
         ax, ay = 0.5 * h * ws[WS_XA + i], 0.5 * h * ws[WS_YA + i]
         xn[L.XE + i] = (x[L.XE + i] * (1.0 - ax) + h * ws[WS_XB + i]) / (1.0 + ax)
         xn[L.YE + i] = (x[L.YE + i] * (1.0 - ay) + h * ws[WS_YB + i]) / (1.0 + ay)
-    _afs(x, u, p, h, xn)
-    _brakes(x, ring, u, p, h, xn)
+    actuators.advance(x, ring, u, p, h, xn)
 
 
 @njit(cache=True)
@@ -72,32 +72,3 @@ def _positions(x, h, xn, ws):
     xn[L.YAW] = x[L.YAW] + h * (q * sr + r * cr) / cp
     for i in range(4):
         xn[L.ZK + i] = x[L.ZK + i] + h * xn[L.DZK + i]
-
-
-@njit(cache=True)
-def _afs(x, u, p, h, xn):
-    lim = p[L.P_AFS_MAX]
-    target = min(max(u[L.U_AFS_REQ], -lim), lim)
-    rate = (target - x[L.AFS]) / p[L.P_AFS_TAU]
-    rmax = p[L.P_AFS_RATE]
-    rate = min(max(rate, -rmax), rmax)
-    xn[L.AFS] = min(max(x[L.AFS] + h * rate, -lim), lim)
-
-
-@njit(cache=True)
-def _brakes(x, ring, u, p, h, xn):
-    """Hydraulics per wheel: transport delay, then a rate-limited first-order lag, 0..p_max."""
-    n = min(max(int(round(p[L.P_BRAKE_DELAY] / h)), 0), L.N_DELAY_MAX - 1)
-    head = int(x[L.DELAY_HEAD])
-    new_head = (head + 1) % L.N_DELAY_MAX
-    pmax = p[L.P_PMAX]
-    for i in range(4):
-        req = u[L.U_PEDAL] + u[L.U_PREQ + i]
-        ring[new_head, i] = min(max(req, 0.0), pmax)
-    xn[L.DELAY_HEAD] = new_head
-    tail = (new_head - n) % L.N_DELAY_MAX
-    for i in range(4):
-        target = ring[tail, i]
-        rate = (target - x[L.PB + i]) / p[L.P_BRAKE_TAU]
-        rate = min(max(rate, -p[L.P_RELEASE_RATE]), p[L.P_BUILD_RATE])
-        xn[L.PB + i] = min(max(x[L.PB + i] + h * rate, 0.0), pmax)

@@ -1,20 +1,25 @@
 """The plant's recording, journaled to disk row by row as it fills: a killed plant still leaves every row it
 recorded, and a reader rebuilds the exact Recording (full precision) to compute truth.csv and the KPIs from.
 
-File: an 8-byte magic, the recording interval and the row width (float64 each), then one row of float64 per
-record: t, the recorded states, the signals, the inputs.
+File: an 8-byte magic, then the recording interval, the row width and a digest of the layout's slot names (float64
+each), then one row of float64 per record: t, the states, the signals, the inputs (as `layout` declares them).
 """
 from __future__ import annotations
 
+import zlib
 from pathlib import Path
 
 import numpy as np
 
 from . import layout as L
-from .simulate import N_REC_X, Recording, Run
+from .plant import Recording
+from .simulate import Run
 
-MAGIC = b"HILREC1\0"
-WIDTH = 1 + N_REC_X + L.N_OUT + L.N_INPUT
+MAGIC = b"HILREC2\0"
+WIDTH = 1 + L.N_STATE + L.N_OUT + L.N_INPUT
+LAYOUT_DIGEST = float(zlib.crc32(",".join(L.STATE.slot_names() + L.OUTPUT.slot_names()
+                                          + L.INPUT.slot_names()).encode()))
+HEADER = 8 + 3 * 8
 
 
 def filled_rows(run: Run) -> int:
@@ -25,7 +30,7 @@ def filled_rows(run: Run) -> int:
 class Journal:
     def __init__(self, path: str | Path, dt: float):
         self._f = open(path, "wb", buffering=0)
-        self._f.write(MAGIC + np.array([dt, WIDTH], dtype="<f8").tobytes())
+        self._f.write(MAGIC + np.array([dt, WIDTH, LAYOUT_DIGEST], dtype="<f8").tobytes())
         self.rows = 0
 
     def sync(self, run: Run) -> None:
@@ -45,13 +50,13 @@ def read_journal(path: str | Path) -> Recording:
     raw = Path(path).read_bytes()
     if raw[:8] != MAGIC:
         raise ValueError(f"{path}: not a plant journal")
-    dt, width = np.frombuffer(raw, "<f8", 2, 8)
-    if int(width) != WIDTH:
-        raise ValueError(f"{path}: rows of {int(width)} values, this version writes {WIDTH}")
-    body = raw[24:]
+    dt, width, digest = np.frombuffer(raw, "<f8", 3, 8)
+    if int(width) != WIDTH or digest != LAYOUT_DIGEST:
+        raise ValueError(f"{path}: rows of {int(width)} values in another layout; this version writes {WIDTH}")
+    body = raw[HEADER:]
     body = body[:len(body) // (WIDTH * 8) * WIDTH * 8]      # a row cut by a kill is dropped
     data = np.frombuffer(body, "<f8").reshape(-1, WIDTH)
-    cut = np.cumsum([1, N_REC_X, L.N_OUT])
+    cut = np.cumsum([1, L.N_STATE, L.N_OUT])
 
     def part(a, b):
         return np.ascontiguousarray(data[:, a:b], dtype=float)

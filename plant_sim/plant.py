@@ -3,12 +3,15 @@ run (`simulate.Run`) is reproducible from them alone.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from . import layout as L
 from .derived import Derived
 
 DEFAULT_STEP_S = 0.001
+DEFAULT_RECORD_S = 0.01
 STEP_RANGE_S = (1e-5, 0.002)        # accepted fixed steps; validated at 1 ms and 0.5 ms (tests/test_plant_physics.py)
 
 
@@ -24,3 +27,13 @@ def initial_state(d: Derived, speed_mps: float) -> np.ndarray:
 
 def new_delay_ring() -> np.ndarray:
     return np.zeros((L.N_DELAY_MAX, 4))
+
+
+@dataclass
+class Recording:
+    """States (every one), step signals and inputs sampled every `dt` seconds, laid out by `layout`."""
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    dt: float

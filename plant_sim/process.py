@@ -28,6 +28,7 @@ from pathlib import Path
 import can
 
 from dbc.codec import frame_id, received
+from dbc.wire import ECHOED_FRAME
 from node.lifecycle import Node, open_node
 from node.realtime import RateKeeper, stats
 from dbc.schedule import Schedule
@@ -47,7 +48,6 @@ LOCKSTEP_WAIT_S = 1.0
 LOST_WAIT_S = 0.01
 POLL_S = 0.1
 MAX_BURST_STEPS = 10
-DYNAMICS = "ESC_Dynamics"
 
 
 @dataclass
@@ -65,7 +65,7 @@ class PlantConfig:
 
 
 class Latency:
-    """End to end: an ESC_Dynamics frame sent, the first command echoing its counter arriving back."""
+    """End to end: an echoed sensor frame (ESC_Dynamics) sent, the first command echoing its counter arriving back."""
 
     def __init__(self):
         self.sent: dict[int, float] = {}
@@ -95,7 +95,7 @@ class PlantProcess(Node):
         self.echo_signal = {m.name: s.name for m in received("PLANT") for s in m.signals
                             if s.name.endswith("_SensorEcho")}
         self.names = {fid: name for name, fid, _ in self.frames.parser.messages()}
-        self.dynamics_id = frame_id(DYNAMICS)
+        self.dynamics_id = frame_id(ECHOED_FRAME)
         self._warm()
         # the recorder's writer process starts before any real-time setup, so it does not inherit it
         self.log = PlantLog(recorder_for(cfg.target, "plant"), vehicle, scenario)
@@ -214,7 +214,7 @@ class PlantProcess(Node):
     # --- on the way out --------------------------------------------------------------------------------------
     def close(self, started: bool) -> None:
         if started:           # tells the ECU the run is over, before its sensor timeouts would
-            self.send(*self.frames.packer.encode("PLANT_SimTime", {"SimRunning": 0, "SimTime": self.run_.t}))
+            self.send(*self.frames.end_frame(self.run_.t))
         self.rx.close()
         self.bus.shutdown()
         self.log.health(self.run_.t, self.frames.parser.health, force=True)

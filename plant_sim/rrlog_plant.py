@@ -18,15 +18,16 @@ from rrlog.node_log import NodeLog
 
 from . import layout as L
 from .course import cones
-from .derived import derive, pack_vehicle
+from .derived import derive
+from .pack import pack_vehicle
 from .params import Vehicle
 from .scenario import Scenario
-from .sensors import Reading, SensorCluster
-from .simulate import N_REC_X, Run
+from .sensors import SensorCluster
+from .simulate import Run
 
 TRUTH_MAPPING = "plant_sim.rrlog_entities:Truth"
 SENSOR_MAPPING = "plant_sim.rrlog_entities:Sensors"
-N_SENSOR = 10                       # a Reading flattened: four wheel speeds and six values
+TRUTH_WIDTH = L.N_STATE + L.N_OUT + L.N_INPUT      # a truth row: x, y, u as layout declares them
 
 
 def geometry(vehicle: Vehicle) -> dict:
@@ -50,11 +51,6 @@ def course_cones(vehicle: Vehicle, scenario: Scenario | None) -> list | None:
     return cones(vehicle.spec.body.width_m, scenario.course.start_x_m).tolist()
 
 
-def reading_values(r: Reading) -> tuple:
-    return (*r.wheel_speed_mps, r.yaw_rate_radps, r.lat_accel_mps2, r.long_accel_mps2, r.handwheel_rad,
-            r.handwheel_rate_radps, r.master_pressure_pa)
-
-
 class PlantLog(NodeLog):
     """The plant's share of a run's recording. With a NullRecorder (logging off) every call returns at once."""
 
@@ -63,19 +59,19 @@ class PlantLog(NodeLog):
         if not self.on:
             return
         self.truth_params = {"geometry": geometry(vehicle), "cones": course_cones(vehicle, scenario)}
-        self.truth = recorder.table("truth", N_REC_X + L.N_OUT + L.N_INPUT, TRUTH_MAPPING, self.truth_params)
-        self.sensors = recorder.table("sensors", N_SENSOR, SENSOR_MAPPING)
+        self.truth = recorder.table("truth", TRUTH_WIDTH, TRUTH_MAPPING, self.truth_params)
+        self.sensors = recorder.table("sensors", L.N_SENSORS, SENSOR_MAPPING)
         recorder.sync()                         # the writer's start-up is done before the loop starts
 
-    def add(self, t: float, x: np.ndarray, y: np.ndarray, u: np.ndarray, reading: Reading | None = None,
+    def add(self, t: float, x: np.ndarray, y: np.ndarray, u: np.ndarray, reading: np.ndarray | None = None,
             lateness_s: float | None = None, compute_s: float | None = None) -> None:
-        """One plant sample at sim time t: the state x (N_STATE or N_REC_X values), the step's signals y and the
-        inputs u; the sensor reading sent at t, if one was; the step's lateness and compute time, if measured."""
+        """One plant sample at sim time t: the state x, the step's signals y and the inputs u; the sensor reading
+        (layout.SENSORS) sent at t, if one was; the step's lateness and compute time, if measured."""
         if not self.on:
             return
-        self.truth.add(t, x[:N_REC_X], y, u)
+        self.truth.add(t, x, y, u)
         if reading is not None:
-            self.sensors.add(t, reading_values(reading))
+            self.sensors.add(t, reading)
         if lateness_s is not None or compute_s is not None:
             self.loop_timing(t, lateness_s, compute_s)
 
@@ -87,11 +83,9 @@ def replay_sensors(run: Run, period_s: float) -> tuple[np.ndarray, np.ndarray]:
     every = max(1, int(round(period_s / rec.dt)))
     sc = SensorCluster.for_run(run)
     rows = range(0, len(rec.t), every)
-    x = np.zeros(L.N_STATE)
-    out = np.empty((len(rows), N_SENSOR))
+    out = np.empty((len(rows), L.N_SENSORS))
     for j, r in enumerate(rows):
-        x[:N_REC_X] = rec.x[r]
-        out[j] = reading_values(sc.read(x, rec.u[r], period_s))
+        out[j] = sc.read(rec.x[r], rec.u[r], period_s)
     return rec.t[::every], out
 
 

@@ -12,23 +12,26 @@ from typing import Literal
 
 import numpy as np
 
+from common.units import bar_to_pa, kmh_to_mps
 from typedtoml import bounds, load, resolve
 
 from . import course
-from . import driver as D
+from . import layout as D
 from .derived import Derived, derive
 from .params import HERE, Vehicle
 
 SCENARIO_DIR = HERE / "scenarios"
-KMH = 1 / 3.6
 
 Standard = Literal["none", "paper_sine", "fmvss126_sis", "fmvss126_swd", "iso7401_step", "iso3888_2",
                    "ramp_steer", "split_mu_braking", "brake_in_turn", "mu_step", "straight"]
 
 
+SteerType = Literal[tuple(D.STEER_TYPES)]
+
+
 @dataclass(frozen=True)
 class Steering:
-    type: Literal["none", "step", "ramp", "sine", "sine_with_dwell", "path"] = "none"
+    type: SteerType = "none"
     start_s: float = field(default=1.0, metadata=bounds(ge=0))
     amplitude_deg: float = field(default=0.0, metadata=bounds(ge=0, le=1080, doc="handwheel amplitude"))
     road_wheel_amplitude_deg: float = field(default=0.0, metadata=bounds(
@@ -143,7 +146,7 @@ def handwheel_amplitude(sc: Scenario, veh: Vehicle, d: Derived) -> float:
     if s.road_wheel_amplitude_deg > 0:
         amp = math.radians(s.road_wheel_amplitude_deg) * ratio
     elif s.target_lat_accel_mps2 > 0:
-        v = max(sc.speed.initial_kmh * KMH, 1.0)
+        v = max(kmh_to_mps(sc.speed.initial_kmh), 1.0)
         delta = s.target_lat_accel_mps2 * (d.wheelbase_m + d.understeer_gradient_s2pm * v * v) / (v * v)
         amp = delta * ratio
     else:
@@ -153,7 +156,7 @@ def handwheel_amplitude(sc: Scenario, veh: Vehicle, d: Derived) -> float:
 
 def prepare(sc: Scenario, veh: Vehicle) -> Prepared:
     d = derive(veh)
-    v0 = sc.speed.initial_kmh * KMH
+    v0 = kmh_to_mps(sc.speed.initial_kmh)
     s, sp, br = sc.steering, sc.speed, sc.brake
     a = np.zeros(D.N_DRIVER)
     a[D.D_STEER_TYPE] = D.STEER_TYPES[s.type]
@@ -181,9 +184,9 @@ def prepare(sc: Scenario, veh: Vehicle) -> Prepared:
     a[D.D_RELEASE] = release
     a[D.D_KP] = sp.kp_nm_per_mps
     a[D.D_KI] = sp.ki_nm_per_m
-    a[D.D_BRAKE_P] = br.pressure_bar * 1e5
+    a[D.D_BRAKE_P] = bar_to_pa(br.pressure_bar)
     a[D.D_BRAKE_START] = br.start_s
-    a[D.D_BRAKE_RATE] = br.rate_barps * 1e5
+    a[D.D_BRAKE_RATE] = bar_to_pa(br.rate_barps)
     a[D.D_BRAKE_END] = br.end_s
     road = [sc.road.mu]
     for p in sc.road.patches:

@@ -8,24 +8,12 @@ shows g sin(roll) in the lateral channel as a real one does.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from . import layout as L
 from .model import N_WS, evaluate
 from .params import Sensors
-
-
-@dataclass(frozen=True)
-class Reading:
-    wheel_speed_mps: tuple[float, float, float, float]
-    yaw_rate_radps: float
-    lat_accel_mps2: float
-    long_accel_mps2: float
-    handwheel_rad: float
-    handwheel_rate_radps: float
-    master_pressure_pa: float
 
 
 class SensorCluster:
@@ -43,7 +31,8 @@ class SensorCluster:
         cfg = run.vehicle.spec.sensors if cfg is None else cfg
         return cls(cfg, run.p, run.prep.road, run.prep.derived.dynamic_radii_m)
 
-    def read(self, x: np.ndarray, u: np.ndarray, dt: float) -> Reading:
+    def read(self, x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """The reading at state x and inputs u, laid out by `layout.SENSORS`; `dt` since the last one."""
         evaluate(x, u, self.p, self.road, self._ws, self._y)
         c = self.cfg
         vb, wb = x[L.U:L.U + 3], x[L.P:L.P + 3]
@@ -59,15 +48,18 @@ class SensorCluster:
         rate = 0.0 if self._hw_prev is None else (hw - self._hw_prev) / dt
         self._hw_prev = hw
         n = self.rng.standard_normal(7) if self._noisy else np.zeros(7)
-        return Reading(
-            tuple(float(w) for w in np.maximum(wheels + c.wheel_speed_noise_mps * n[0], 0.0)),
-            _q(wb[2] + c.yaw_rate_bias_radps + c.yaw_rate_noise_radps * n[1], c.yaw_rate_resolution_radps),
-            _q(f[1] + c.lat_accel_bias_mps2 + c.accel_noise_mps2 * n[2], c.accel_resolution_mps2),
-            _q(f[0] + c.accel_noise_mps2 * n[3], c.accel_resolution_mps2),
-            _q(hw + c.handwheel_noise_rad * n[4], c.handwheel_resolution_rad),
-            float(rate),
-            max(float(u[L.U_PEDAL] + c.pressure_noise_pa * n[5]), 0.0),
-        )
+        out = np.empty(L.N_SENSORS)
+        out[L.S_WHEEL_SPEED:L.S_WHEEL_SPEED + 4] = np.maximum(wheels + c.wheel_speed_noise_mps * n[0], 0.0)
+        out[L.S_YAW_RATE] = _q(wb[2] + c.yaw_rate_bias_radps + c.yaw_rate_noise_radps * n[1],
+                               c.yaw_rate_resolution_radps)
+        out[L.S_LAT_ACCEL] = _q(f[1] + c.lat_accel_bias_mps2 + c.accel_noise_mps2 * n[2], c.accel_resolution_mps2)
+        out[L.S_LONG_ACCEL] = _q(f[0] + c.accel_noise_mps2 * n[3], c.accel_resolution_mps2)
+        out[L.S_HANDWHEEL] = _q(hw + c.handwheel_noise_rad * n[4], c.handwheel_resolution_rad)
+        out[L.S_HANDWHEEL_RATE] = rate
+        pressure = max(float(u[L.U_PEDAL] + c.pressure_noise_pa * n[5]), 0.0)
+        out[L.S_MASTER_PRESSURE] = pressure
+        out[L.S_BRAKE_SWITCH] = float(pressure > L.BRAKE_SWITCH_PA)
+        return out
 
     @property
     def _noisy(self) -> bool:

@@ -1,4 +1,5 @@
-"""Truth signals from a recording: the columns of truth.csv, SI units in the names.
+"""Truth signals from a recording: the columns of truth.csv, SI units in the names, in the order and with the
+names `layout` declares (its recorded fields).
 
 Horizontal quantities (speed, sideslip, accelerations) are taken in the yaw-aligned horizontal frame at the chassis
 CG, as a test engineer's inertial platform measures them after roll and pitch compensation.
@@ -8,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import layout as L
-from .simulate import Recording
+from .plant import Recording
 
 
 def _rotation(yaw, pitch, roll):
@@ -21,7 +22,8 @@ def _rotation(yaw, pitch, roll):
 
 
 def kinematics(x: np.ndarray, y: np.ndarray) -> dict[str, np.ndarray]:
-    """Yaw rate, horizontal speed, sideslip and horizontal accelerations from states and signals."""
+    """The signals `layout.KINEMATICS` declares: yaw rate, horizontal speed, sideslip and horizontal
+    accelerations, wheel circumferential speeds (n x 4), from states and signals."""
     yaw, pitch, roll = x[:, L.YAW], x[:, L.PITCH], x[:, L.ROLL]
     R = _rotation(yaw, pitch, roll)
     vb = x[:, L.U:L.U + 3]
@@ -36,47 +38,20 @@ def kinematics(x: np.ndarray, y: np.ndarray) -> dict[str, np.ndarray]:
     yaw_rate = (q * np.sin(roll) + r * np.cos(roll)) / np.cos(pitch)
     speed = np.hypot(vxh, vyh)
     beta = np.where(speed > 0.5, np.arctan2(vyh, vxh), 0.0)       # undefined at rest: 0
-    return {"yaw_rate": yaw_rate, "speed": speed, "vx_h": vxh, "vy_h": vyh, "beta": beta, "ax": axh, "ay": ayh}
+    return {"yaw_rate": yaw_rate, "speed": speed, "vx": vxh, "vy": vyh, "sideslip": beta, "ax": axh, "ay": ayh,
+            "wheel_speed": x[:, L.OMEGA:L.OMEGA + 4] * y[:, L.Y_RD:L.Y_RD + 4]}
 
 
 def truth_columns(rec: Recording) -> dict[str, np.ndarray]:
-    x, y, u = rec.x, rec.y, rec.u
-    k = kinematics(x, y)
+    vectors = {"state": rec.x, "input": rec.u, "output": rec.y, "kinematics": None}
+    k = kinematics(rec.x, rec.y)
     cols: dict[str, np.ndarray] = {"time_s": rec.t}
-    for name, idx in (("x_m", L.X), ("y_m", L.Y), ("z_m", L.Z), ("yaw_rad", L.YAW), ("pitch_rad", L.PITCH),
-                      ("roll_rad", L.ROLL), ("vx_body_mps", L.U), ("vy_body_mps", L.V), ("vz_body_mps", L.W),
-                      ("roll_rate_radps", L.P), ("pitch_rate_radps", L.Q), ("yaw_rate_body_radps", L.R)):
-        cols[name] = x[:, idx]
-    cols["yaw_rate_radps"] = k["yaw_rate"]
-    cols["speed_mps"] = k["speed"]
-    cols["vx_mps"] = k["vx_h"]
-    cols["vy_mps"] = k["vy_h"]
-    cols["sideslip_rad"] = k["beta"]
-    cols["ax_mps2"] = k["ax"]
-    cols["ay_mps2"] = k["ay"]
-    cols["handwheel_rad"] = u[:, L.U_HANDWHEEL]
-    cols["drive_torque_nm"] = u[:, L.U_DRIVE]
-    cols["pedal_pressure_pa"] = u[:, L.U_PEDAL]
-    cols["afs_request_rad"] = u[:, L.U_AFS_REQ]
-    cols["afs_angle_rad"] = x[:, L.AFS]
-    for i, w in enumerate(L.WHEELS):
-        cols[f"omega_{w}_radps"] = x[:, L.OMEGA + i]
-        cols[f"wheel_speed_{w}_mps"] = x[:, L.OMEGA + i] * y[:, L.Y_RD + i]
-        cols[f"steer_{w}_rad"] = y[:, L.Y_DELTA + i]
-        cols[f"fz_{w}_n"] = y[:, L.Y_FZ + i]
-        cols[f"fx_{w}_n"] = y[:, L.Y_FX + i]
-        cols[f"fy_{w}_n"] = y[:, L.Y_FY + i]
-        cols[f"slip_x_{w}"] = y[:, L.Y_SX + i]
-        cols[f"slip_y_{w}"] = y[:, L.Y_SY + i]
-        cols[f"mu_{w}"] = y[:, L.Y_MU + i]
-        cols[f"brake_request_{w}_pa"] = u[:, L.U_PREQ + i]
-        cols[f"brake_pressure_{w}_pa"] = x[:, L.PB + i]
-        cols[f"brake_torque_{w}_nm"] = y[:, L.Y_TB + i]
-        cols[f"drive_torque_{w}_nm"] = y[:, L.Y_DRIVE + i]
-        cols[f"susp_travel_{w}_m"] = x[:, L.ZK + i]
-        cols[f"susp_force_{w}_n"] = y[:, L.Y_FSUSP + i]
-        cols[f"tyre_defl_x_{w}_m"] = x[:, L.XE + i]
-        cols[f"tyre_defl_y_{w}_m"] = x[:, L.YE + i]
+    for f, wheel in L.PLANT.recorded_columns():
+        v = vectors[f.vector]
+        if v is None:
+            cols[f.column(wheel)] = k[f.name] if wheel is None else k[f.name][:, wheel]
+        else:
+            cols[f.column(wheel)] = v[:, f.offset + (wheel or 0)]
     return cols
 
 

@@ -5,22 +5,17 @@ with the actuator requests held, the open-loop run calls it once for the whole m
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-from numba import njit
 
 from . import layout as L
 from .driver import driver_step, new_driver_state
 from .integrator import step
+from .jit import njit
 from .model import N_WS
-from .params import Vehicle
-from .plant import DEFAULT_STEP_S, STEP_RANGE_S, initial_state, new_delay_ring
-from .scenario import Prepared, Scenario, prepare
-from .derived import pack_vehicle
-
-N_REC_X = L.DELAY_HEAD          # recorded states: all but the delay-ring head
-DEFAULT_RECORD_S = 0.01
+from .pack import pack_vehicle
+from .params import Vehicle, load_vehicle
+from .plant import DEFAULT_RECORD_S, DEFAULT_STEP_S, STEP_RANGE_S, Recording, initial_state, new_delay_ring
+from .scenario import Prepared, Scenario, load_scenario, prepare
 
 
 @njit(cache=True)
@@ -34,7 +29,7 @@ def run_chunk(x, xn, ring, ds, u, p, road, d, path, h, k0, n, every, rec_x, rec_
         if k % every == 0:
             r = k // every
             if r < nrec:
-                for j in range(N_REC_X):
+                for j in range(L.N_STATE):
                     rec_x[r, j] = x[j]
                 for j in range(L.N_OUT):
                     rec_y[r, j] = y[j]
@@ -42,16 +37,6 @@ def run_chunk(x, xn, ring, ds, u, p, road, d, path, h, k0, n, every, rec_x, rec_
                     rec_u[r, j] = u[j]
         for j in range(L.N_STATE):
             x[j] = xn[j]
-
-
-@dataclass
-class Recording:
-    """States, signals and inputs sampled every `dt` seconds."""
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    u: np.ndarray
-    dt: float
 
 
 class Run:
@@ -79,7 +64,7 @@ class Run:
         self.u = np.zeros(L.N_INPUT)
         self.ws = np.zeros(N_WS)
         self.y = np.zeros(L.N_OUT)
-        self.rec = Recording(np.arange(nrec) * self.every * step_s, np.zeros((nrec, N_REC_X)),
+        self.rec = Recording(np.arange(nrec) * self.every * step_s, np.zeros((nrec, L.N_STATE)),
                              np.zeros((nrec, L.N_OUT)), np.zeros((nrec, L.N_INPUT)), self.every * step_s)
         self.k = 0
 
@@ -114,6 +99,4 @@ def simulate(scenario: Scenario, vehicle: Vehicle, step_s: float = DEFAULT_STEP_
 
 def warm_up() -> None:
     """Compile (or load from cache) the kernels so that timing excludes compilation."""
-    from .params import load_vehicle
-    from .scenario import load_scenario
     Run(load_scenario("straight"), load_vehicle("sedan")).advance(5)

@@ -1,46 +1,18 @@
 """TMeasy tyre forces (G. Rill), as in REFERENCE: combined slip with normalisation, the generalised force curve,
 load dependence from two load points, friction scaling. Compiled with numba; pure functions of their arguments.
 
-A tyre's parameters travel as a flat float64 array laid out by the `T_*` indices below (see `pack_tyre`).
+A tyre's parameters travel as a flat float64 array laid out by `layout.TYRE` (see `tyre_params.pack_tyre`).
 """
 from __future__ import annotations
 
 import math
 
-import numpy as np
-from numba import njit
-
-from .params import Tyre, TyreCurve
-
-# Layout of a packed tyre: per direction (X then Y) the five curve parameters at the two load points.
-DF0, FM, SM, FS, SS = 0, 2, 4, 6, 8          # offsets inside one direction block (value at F_zN, at 2 F_zN)
-T_X, T_Y = 0, 10                              # direction blocks
-T_FZN = 20                                    # nominal load F_z^N, N
-T_R0, T_CZ, T_DZ = 21, 22, 23                 # unloaded radius, vertical stiffness and damping
-T_CX, T_CY, T_DX, T_DY = 24, 25, 26, 27       # deflection stiffness and damping
-T_RR, T_VN, T_MUREF, T_J = 28, 29, 30, 31     # rolling resistance, v_N, reference friction, spin inertia
-N_TYRE = 32
+from . import layout as L
+from . import tyre_params
+from .jit import njit
+from .layout import DF0, FM, FS, SM, SS, T_MUREF, T_X, T_Y
 
 SMALL_SLIP = 1e-9
-
-
-def pack_tyre(t: Tyre) -> np.ndarray:
-    a = np.zeros(N_TYRE)
-    for base, c in ((T_X, t.longitudinal), (T_Y, t.lateral)):
-        _pack_curve(a, base, c)
-    a[T_FZN] = t.nominal_load_n
-    a[T_R0], a[T_CZ], a[T_DZ] = t.unloaded_radius_m, t.vertical_stiffness_npm, t.vertical_damping_nspm
-    a[T_CX], a[T_CY] = t.long_stiffness_npm, t.lat_stiffness_npm
-    a[T_DX], a[T_DY] = t.long_damping_nspm, t.lat_damping_nspm
-    a[T_RR], a[T_VN], a[T_MUREF], a[T_J] = (t.rolling_resistance, t.slip_velocity_offset_mps,
-                                             t.reference_friction, t.spin_inertia_kgm2)
-    return a
-
-
-def _pack_curve(a: np.ndarray, base: int, c: TyreCurve) -> None:
-    for off, pair in ((DF0, c.initial_slope_n), (FM, c.max_force_n), (SM, c.slip_at_max),
-                      (FS, c.sliding_force_n), (SS, c.slip_at_sliding)):
-        a[base + off], a[base + off + 1] = pair
 
 
 @njit(cache=True, inline="always")
@@ -55,16 +27,8 @@ def curve(s, df0, fm, sm, fs, ss):
     return fs
 
 
-@njit(cache=True, inline="always")
-def force_param(q, y1, y2):
-    """Force-type parameter at q = F_z/F_zN: the parabola through (0, 0), (1, y1) and (2, y2)."""
-    return q * (2.0 * y1 - 0.5 * y2 - (y1 - 0.5 * y2) * q)
-
-
-@njit(cache=True, inline="always")
-def slip_param(q, s1, s2):
-    """Slip-type parameter, linear in the load through both load points."""
-    return s1 + (s2 - s1) * (q - 1.0)
+force_param = njit(cache=True, inline="always")(tyre_params.force_param)
+slip_param = njit(cache=True, inline="always")(tyre_params.slip_param)
 
 
 @njit(cache=True)
@@ -85,7 +49,7 @@ def combined(sx, sy, fz, mu, tp):
     Returns (Fx, Fy, fx, fy) where fx = Fx/sx and fy = Fy/sy are the generalised stiffnesses used by the
     deflection dynamics (finite at zero slip). A tyre without load gives zero force and the no-load stiffness.
     """
-    q = max(fz, 0.0) / tp[T_FZN]
+    q = max(fz, 0.0) / tp[L.T_FZN]
     if q <= 1e-6:
         return 0.0, 0.0, 0.0, 0.0
     k = mu / tp[T_MUREF]

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 import rerun as rr
 
+from common.wheels import WHEELS
+
 
 @dataclass(frozen=True)
 class Series:
@@ -38,3 +40,18 @@ class Columns:
 
     def columns(self, t: np.ndarray, values: np.ndarray):
         return columns(self.series, {str(i): values[:, i] for i in range(values.shape[1])})
+
+
+def from_fields(fields: Iterable, color=None) -> list[Series]:
+    """Series of the fields (common.layout.Field, with the wheel index or None) that have a view: the view's
+    entity path and label ('{w}' for the wheel), the display scale and unit, the field's column as source.
+    `color(field, wheel)` may give each a colour."""
+    out = []
+    for f, wheel in fields:
+        if f.view is None:
+            continue
+        w = "" if wheel is None else WHEELS[wheel]
+        scale, shown = f.view.display(f.unit)
+        out.append(Series(f.view.path.format(w=w), f.column(wheel), f"{f.view.label.format(w=w)} ({shown})", scale,
+                          color(f, wheel) if color else None))
+    return out

@@ -18,7 +18,7 @@ from hil.calibrate import write_for
 from hil_support import ROOT, WALL_CLOCK, read_csv_bools
 from plant_sim.frames import PlantFrames
 from plant_sim.params import load_vehicle
-from plant_sim.sensors import Reading
+from plant_sim import layout as L
 
 SPEED = 22.0               # m/s
 YAW_RATE = 0.3             # rad/s with the handwheel straight: oversteer, so the ECU acts
@@ -27,8 +27,11 @@ CRC_AT, JUMP_AT, END_AT = 1.5, 1.7, 2.0
 DYNAMICS = 0x0A1
 
 
-def reading() -> Reading:
-    return Reading((SPEED,) * 4, YAW_RATE, SPEED * YAW_RATE, 0.0, 0.0, 0.0, 0.0)
+def reading() -> np.ndarray:
+    r = np.zeros(L.N_SENSORS)
+    r[L.S_WHEEL_SPEED:L.S_WHEEL_SPEED + 4] = SPEED
+    r[L.S_YAW_RATE], r[L.S_LAT_ACCEL] = YAW_RATE, SPEED * YAW_RATE
+    return r
 
 
 def start_ecu(spec: str, out) -> subprocess.Popen:
@@ -51,7 +54,7 @@ def play_plant(bus: can.BusABC, t0: float) -> list[float]:
         k = rk.wait()
         t = round(k * 0.01, 3)
         if t >= END_AT:
-            bus.send(msg(*frames.packer.encode("PLANT_SimTime", {"SimRunning": 0, "SimTime": t})))
+            bus.send(msg(*frames.end_frame(t)))
             return sent
         if GAP[0] <= t < GAP[1]:
             continue                 # silent: no frame encoded, so the counters go on where they stopped

@@ -13,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from common.wheels import WHEELS
 from plant_sim import layout as L
 from plant_sim.derived import derive
 from plant_sim.params import load_vehicle
@@ -79,7 +80,7 @@ def test_roll_gradient_from_roll_stiffnesses(params_json):
 def test_static_wheel_loads(name):
     c, v = run("straight", name, {"speed.initial_kmh": 0.0, "speed.mode": "coast", "duration_s": 2.0})
     b = v.spec.body
-    fz = np.array([c[f"fz_{w}_n"][-1] for w in L.WHEELS])
+    fz = np.array([c[f"fz_{w}_n"][-1] for w in WHEELS])
     assert fz.sum() == pytest.approx(b.mass_kg * G, rel=1e-4)
     lf = b.cg_to_front_axle_m
     assert fz[:2].sum() == pytest.approx(b.mass_kg * G * (b.wheelbase_m - lf) / b.wheelbase_m, rel=1e-3)
@@ -106,9 +107,9 @@ def brake_stop(mu, veh="sedan"):
 
 def test_locked_wheel_stop_ends_at_rest_without_oscillation():
     c = brake_stop(1.0)
-    locked = np.array([c[f"omega_{w}_radps"] for w in L.WHEELS])[:, (c["time_s"] > 1.0) & (c["speed_mps"] > 1.0)]
+    locked = np.array([c[f"omega_{w}_radps"] for w in WHEELS])[:, (c["time_s"] > 1.0) & (c["speed_mps"] > 1.0)]
     assert np.all(locked == 0.0)                               # the brakes lock all four wheels
-    assert np.min(np.array([c[f"omega_{w}_radps"] for w in L.WHEELS])) >= 0.0   # never spun backwards
+    assert np.min(np.array([c[f"omega_{w}_radps"] for w in WHEELS])) >= 0.0   # never spun backwards
     stop = int(np.argmax(c["speed_mps"] < 0.01))
     n = int(round(0.5 / (c["time_s"][1] - c["time_s"][0])))
     # after the stop the body pitches back on its springs and the tyres unwind: a damped rock, no stick-slip
@@ -117,7 +118,7 @@ def test_locked_wheel_stop_ends_at_rest_without_oscillation():
     assert all(b < a for a, b in zip(peaks, peaks[1:]) if a > 1e-4)
     assert peaks[-1] < 1e-3 and c["speed_mps"][-1] < 1e-3
     assert np.ptp(c["x_m"][stop + 6 * n:]) < 1e-3
-    spins = np.array([c[f"omega_{w}_radps"][stop:] for w in L.WHEELS])
+    spins = np.array([c[f"omega_{w}_radps"][stop:] for w in WHEELS])
     assert np.all(spins == 0.0)
 
 
@@ -145,7 +146,7 @@ def kinetic_energy(c, veh):
     j = [veh.front_tyre.spin_inertia_kgm2] * 2 + [veh.rear_tyre.spin_inertia_kgm2] * 2
     v2 = c["vx_body_mps"] ** 2 + c["vy_body_mps"] ** 2 + c["vz_body_mps"] ** 2
     rot = ix * c["roll_rate_radps"] ** 2 + iy * c["pitch_rate_radps"] ** 2 + iz * c["yaw_rate_body_radps"] ** 2
-    spin = sum(ji * c[f"omega_{w}_radps"] ** 2 for ji, w in zip(j, L.WHEELS))
+    spin = sum(ji * c[f"omega_{w}_radps"] ** 2 for ji, w in zip(j, WHEELS))
     return 0.5 * (m * v2 + rot + spin)
 
 
@@ -169,7 +170,7 @@ def test_halving_the_step_converges(name, amplitude):
 
 def test_lifted_wheel_carries_no_force():
     c, _ = run("fmvss126_swd", "suv", {"steering.amplitude_deg": 270.0})
-    for w in L.WHEELS:
+    for w in WHEELS:
         lifted = c[f"fz_{w}_n"] <= 0.0
         assert np.all(c[f"fx_{w}_n"][lifted] == 0.0) and np.all(c[f"fy_{w}_n"][lifted] == 0.0)
 

@@ -27,26 +27,26 @@ def run(sedan):
 
 def test_clean_reading_matches_truth(sedan, run):
     r = SensorCluster.for_run(run, sedan.spec.sensors).read(run.x, run.u, 0.01)
-    assert r.yaw_rate_radps == pytest.approx(run.x[L.R], abs=1e-12)
+    assert r[L.S_YAW_RATE] == pytest.approx(run.x[L.R], abs=1e-12)
     v = run.x[L.U]
-    assert np.allclose(r.wheel_speed_mps, v, rtol=0.03)
+    assert np.allclose(r[L.S_WHEEL_SPEED:L.S_WHEEL_SPEED + 4], v, rtol=0.03)
     # steady turn at ~4 m/s^2: the accelerometer also sees g sin(roll) of the rolled body
     roll = run.x[L.ROLL]
     ay_true = v * run.x[L.R]
-    assert r.lat_accel_mps2 == pytest.approx(ay_true + 9.81 * math.sin(roll), rel=0.03)
-    assert r.handwheel_rad == run.u[L.U_HANDWHEEL]
+    assert r[L.S_LAT_ACCEL] == pytest.approx(ay_true + 9.81 * math.sin(roll), rel=0.03)
+    assert r[L.S_HANDWHEEL] == run.u[L.U_HANDWHEEL]
 
 
 def test_noise_is_seeded_and_resolution_quantises(sedan, run):
     cfg = replace(sedan.spec.sensors, yaw_rate_noise_radps=0.01, yaw_rate_bias_radps=0.02,
                   yaw_rate_resolution_radps=0.001, seed=7)
-    a = SensorCluster.for_run(run, cfg).read(run.x, run.u, 0.01).yaw_rate_radps
-    b = SensorCluster.for_run(run, cfg).read(run.x, run.u, 0.01).yaw_rate_radps
+    a = SensorCluster.for_run(run, cfg).read(run.x, run.u, 0.01)[L.S_YAW_RATE]
+    b = SensorCluster.for_run(run, cfg).read(run.x, run.u, 0.01)[L.S_YAW_RATE]
     assert a == b                                                   # same seed, same reading
-    c = SensorCluster.for_run(run, replace(cfg, seed=8)).read(run.x, run.u, 0.01).yaw_rate_radps
+    c = SensorCluster.for_run(run, replace(cfg, seed=8)).read(run.x, run.u, 0.01)[L.S_YAW_RATE]
     assert c != a
     assert abs(a / 0.001 - round(a / 0.001)) < 1e-9                 # on the resolution grid
     many = SensorCluster.for_run(run, cfg)
-    samples = np.array([many.read(run.x, run.u, 0.01).yaw_rate_radps for _ in range(400)])
+    samples = np.array([many.read(run.x, run.u, 0.01)[L.S_YAW_RATE] for _ in range(400)])
     assert np.mean(samples) - run.x[L.R] == pytest.approx(0.02, abs=0.003)     # the bias
     assert np.std(samples) == pytest.approx(0.01, rel=0.2)                      # the noise

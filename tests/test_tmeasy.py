@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 
 from plant_sim.params import load_tyre
-from plant_sim.tmeasy import (T_X, T_Y, combined, curve, direction_params, force_param, pack_tyre, slip_param)
+from plant_sim.layout import T_X, T_Y
+from plant_sim.tmeasy import combined, curve, direction_params, force_param, slip_param
+from plant_sim.tyre_params import pack_tyre
 
 DF0, FM, SM, FS, SS = 80e3, 3650.0, 0.16, 3285.0, 0.48
 ARGS = (DF0, FM, SM, FS, SS)

@@ -1,0 +1,37 @@
+"""The plant's actuators, as a list. Each module has its parameters' packing (`pack`), its dynamics (`advance`,
+compiled), what it adds to the wheels (a steer angle, a brake torque) and the command signals that drive it
+(`COMMANDS`: DBC signal, the plant input it sets, the input while commands are missing).
+
+Adding one: its fields in `plant_sim/layout.py`, a module here, and one line in each function below.
+"""
+from __future__ import annotations
+
+from ..jit import njit
+from . import afs, brakes
+
+ACTUATORS = (afs, brakes)
+COMMANDS = tuple(c for a in ACTUATORS for c in a.COMMANDS)
+
+
+def pack(p, vehicle) -> None:
+    for a in ACTUATORS:
+        a.pack(p, vehicle)
+
+
+@njit(cache=True)
+def advance(x, ring, u, p, h, xn):
+    """Every actuator's state one step on, from x into xn."""
+    afs.advance(x, u, p, h, xn)
+    brakes.advance(x, ring, u, p, h, xn)
+
+
+@njit(cache=True)
+def steer(x, p, i):
+    """(whether a steering actuator acts on wheel i, the sum of their angles there)."""
+    return afs.steer(x, p, i)
+
+
+@njit(cache=True)
+def brake_capacity(x, p, i):
+    """The brake torque available at wheel i, N m."""
+    return brakes.capacity(x, p, i)

@@ -1,0 +1,47 @@
+"""Wheel brakes: per wheel a transport delay, then rate-limited first-order hydraulics, 0..p_max; the driver's
+pedal pressure adds to the ESP's request. The brake torque (gain times pressure) is what the integrator resolves
+against the wheel's spin as dry friction."""
+from __future__ import annotations
+
+from common.units import PA_PER_BAR, bar_to_pa
+
+from .. import layout as L
+from ..jit import njit
+
+COMMANDS = tuple((f"ECU_BrakeCmd.PressReq_{w.upper()}", f"brake_request_{w}", 0.0) for w in ("fl", "fr", "rl", "rr"))
+
+
+def pack(p, vehicle) -> None:
+    s = vehicle.spec
+    br = s.brakes
+    for i, axle in enumerate((s.front, s.front, s.rear, s.rear)):
+        p[L.P_KBRAKE + i] = axle.brake_gain_nmpbar / PA_PER_BAR
+    p[L.P_PMAX] = bar_to_pa(br.max_pressure_bar)
+    p[L.P_BRAKE_TAU] = br.time_constant_s
+    p[L.P_BRAKE_DELAY] = br.delay_s
+    p[L.P_BUILD_RATE] = bar_to_pa(br.build_rate_barps)
+    p[L.P_RELEASE_RATE] = bar_to_pa(br.release_rate_barps)
+
+
+@njit(cache=True)
+def capacity(x, p, i):
+    """Brake torque wheel i's pressure can give now, N m."""
+    return p[L.P_KBRAKE + i] * x[L.PB + i]
+
+
+@njit(cache=True)
+def advance(x, ring, u, p, h, xn):
+    n = min(max(int(round(p[L.P_BRAKE_DELAY] / h)), 0), L.N_DELAY_MAX - 1)
+    head = int(x[L.DELAY_HEAD])
+    new_head = (head + 1) % L.N_DELAY_MAX
+    pmax = p[L.P_PMAX]
+    for i in range(4):
+        req = u[L.U_PEDAL] + u[L.U_PREQ + i]
+        ring[new_head, i] = min(max(req, 0.0), pmax)
+    xn[L.DELAY_HEAD] = new_head
+    tail = (new_head - n) % L.N_DELAY_MAX
+    for i in range(4):
+        target = ring[tail, i]
+        rate = (target - x[L.PB + i]) / p[L.P_BRAKE_TAU]
+        rate = min(max(rate, -p[L.P_RELEASE_RATE]), p[L.P_BUILD_RATE])
+        xn[L.PB + i] = min(max(x[L.PB + i] + h * rate, 0.0), pmax)
