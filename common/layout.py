@@ -11,6 +11,7 @@ with which unit and under which display name, is said once.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from .units import DISPLAY, column_name, unit
@@ -159,3 +160,30 @@ class Schema:
         scalars = [(f, None) for f in rec if not f.wheels]
         wheeled = [(f, i) for i in range(N_WHEELS) for f in rec if f.wheels]
         return scalars + wheeled
+
+
+def value(si: str, doc: str = "", view: View | None = None, default=0.0, wheels: bool = False):
+    """A dataclass field that is a quantity: its SI unit, meaning and view in the metadata (see `fields_of`).
+    A per-wheel field holds a tuple of four."""
+    unit(si)
+    meta = {"unit": si, "doc": doc, "view": view, "wheels": wheels}
+    if wheels:
+        return dataclasses.field(default=(default,) * N_WHEELS, metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def fields_of(cls) -> list[Field]:
+    """The quantities a dataclass declares with `value`, as Fields in declaration order (no slots)."""
+    out = []
+    for f in dataclasses.fields(cls):
+        if "unit" not in f.metadata:
+            continue
+        m = f.metadata
+        out.append(Field(f.name, m["unit"], m["doc"], -1, N_WHEELS if m["wheels"] else 1, cls.__name__,
+                         m["wheels"], True, m["view"]))
+    return out
+
+
+def columns_of(cls) -> list[tuple[Field, int | None]]:
+    """A dataclass's quantities as table columns (per-wheel ones wheel by wheel)."""
+    return [(f, i) for f in fields_of(cls) for i in (range(f.n) if f.wheels else (None,))]

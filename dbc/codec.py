@@ -116,6 +116,11 @@ def _limits(signal) -> tuple[float, float]:
     return lo, hi
 
 
+def signal_limits(message: str, signal: str, db=None) -> tuple[float, float]:
+    """The values a signal can carry: its DBC range narrowed to its raw field."""
+    return _limits(_db(db).get_message_by_name(message).get_signal_by_name(signal))
+
+
 def build_spec(message) -> MessageSpec:
     crc, counter = f"{message.name}_CRC", f"{message.name}_Counter"
     _check_e2e_layout(message, crc, counter)

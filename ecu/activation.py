@@ -2,9 +2,20 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from .calibration import Activation
+from typedtoml import bounds
+
+
+@dataclass(frozen=True)
+class Activation:
+    """Eqs. 20 and 21: act when the yaw-rate error is large in absolute and relative terms, or when the sideslip is
+    beyond its threshold and growing."""
+    yaw_error_radps: float = field(metadata=bounds(gt=0, doc="absolute threshold"))
+    yaw_error_relative: float = field(metadata=bounds(ge=0, doc="relative threshold, fraction of |r_d|"))
+    yaw_ref_floor_radps: float = field(metadata=bounds(gt=0, doc="|r_d| floor in the relative test"))
+    sideslip_deg: float = field(metadata=bounds(gt=0))
+    hold_s: float = field(default=0.3, metadata=bounds(ge=0, doc="stay active this long after the last trigger"))
 
 
 @dataclass(frozen=True)

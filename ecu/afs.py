@@ -8,8 +8,27 @@ and a negative sideslip (the rear sliding out of a left turn) also calls for a n
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
-from .calibration import AfsTuning, VehicleModel
+from typedtoml import bounds
+
+from .activation import Activation
+from .vehicle_model import VehicleModel
+
+POS = bounds(gt=0)
+
+
+@dataclass(frozen=True)
+class AfsTuning:
+    activation: Activation
+    k_yaw_s: float = field(metadata=bounds(ge=0, doc="rad of road-wheel angle per rad/s of yaw-rate error"))
+    k_yaw_d_s2: float = field(metadata=bounds(ge=0, doc="per rad/s^2 of yaw-rate error rate"))
+    k_yaw_i: float = field(metadata=bounds(ge=0, doc="per rad of integrated yaw-rate error"))
+    k_beta: float = field(metadata=bounds(ge=0, doc="rad per rad of sideslip"))
+    k_beta_d_s: float = field(metadata=bounds(ge=0, doc="rad per rad/s of sideslip rate"))
+    max_deg: float = field(metadata=bounds(ge=0, doc="command limit (within the actuator's)"))
+    rate_dps: float = field(metadata=POS)
+    fade_dps: float = field(metadata=bounds(gt=0, doc="ramp to zero when inactive"))
 
 
 class AfsController:
@@ -35,13 +54,16 @@ class AfsController:
         step = self.rate * dt
         return self.command + max(-step, min(step, target - self.command))
 
+    def fade_out(self, step: float) -> float:
+        """No integral; the command moves towards zero by at most `step`. Returns the new command."""
+        self.integral = 0.0
+        self.command -= max(-step, min(step, self.command))
+        return self.command
+
     def update(self, target: float | None, yaw_error: float, dt: float) -> float:
         """Move the command towards `target` (None: fade out) within the limits; returns the new command."""
         if target is None:
-            self.integral = 0.0
-            step = self.fade * dt
-            self.command -= max(-step, min(step, self.command))
-            return self.command
+            return self.fade_out(self.fade * dt)
         new = self.preview(target, dt)
         saturated = abs(new) >= self.limit and new * yaw_error < 0
         if not saturated:

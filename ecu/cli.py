@@ -11,7 +11,7 @@ from node.lifecycle import CLOCKS
 from rrlog import add_arguments, from_args
 from typedtoml import ConfigError, parse_sets
 
-from .calibration import MODES
+from .modes import MODES
 
 
 def build_parser() -> argparse.ArgumentParser:

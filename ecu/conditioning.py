@@ -3,24 +3,36 @@ between wheels makes the inputs invalid, and the ECU then commands nothing."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
-from .calibration import Plausibility
+from common.units import kmh_to_mps
+from typedtoml import bounds
+
 from .signals import Inputs
 
 
+@dataclass(frozen=True)
+class Plausibility:
+    max_wheel_speed_kmh: float = 250.0
+    max_yaw_rate_dps: float = 150.0
+    max_accel_mps2: float = 25.0
+    max_handwheel_deg: float = 1000.0
+    max_wheel_spread_kmh: float = field(default=250.0, metadata=bounds(
+        gt=0, doc="between wheels; a locked wheel is plausible"))
+
+
 def check_inputs(inp: Inputs, p: Plausibility) -> bool:
-    values = (*inp.wheel_speed_mps, inp.yaw_rate_radps, inp.lat_accel_mps2, inp.long_accel_mps2,
-              inp.handwheel_rad, inp.master_pressure_pa)
+    values = (*inp.wheel_speed, inp.yaw_rate, inp.lat_accel, inp.long_accel, inp.handwheel, inp.master_pressure)
     if not all(math.isfinite(v) for v in values):
         return False
-    if any(not 0.0 <= w <= p.max_wheel_speed_kmh / 3.6 for w in inp.wheel_speed_mps):
+    if any(not 0.0 <= w <= kmh_to_mps(p.max_wheel_speed_kmh) for w in inp.wheel_speed):
         return False
-    if max(inp.wheel_speed_mps) - min(inp.wheel_speed_mps) > p.max_wheel_spread_kmh / 3.6:
+    if max(inp.wheel_speed) - min(inp.wheel_speed) > kmh_to_mps(p.max_wheel_spread_kmh):
         return False
-    if abs(inp.yaw_rate_radps) > math.radians(p.max_yaw_rate_dps):
+    if abs(inp.yaw_rate) > math.radians(p.max_yaw_rate_dps):
         return False
-    if abs(inp.lat_accel_mps2) > p.max_accel_mps2 or abs(inp.long_accel_mps2) > p.max_accel_mps2:
+    if abs(inp.lat_accel) > p.max_accel_mps2 or abs(inp.long_accel) > p.max_accel_mps2:
         return False
-    if abs(inp.handwheel_rad) > math.radians(p.max_handwheel_deg) or inp.master_pressure_pa < 0.0:
+    if abs(inp.handwheel) > math.radians(p.max_handwheel_deg) or inp.master_pressure < 0.0:
         return False
     return True

@@ -7,10 +7,31 @@ pressure and rate, and a slip limiter cuts the pressure of a wheel that starts t
 """
 from __future__ import annotations
 
-from .calibration import EspTuning, VehicleModel
+from dataclasses import dataclass, field
 
-BAR = 1e5
+from common.units import PA_PER_BAR, bar_to_pa
+from typedtoml import bounds
+
+from .activation import Activation
+from .vehicle_model import VehicleModel
+
 FL, FR, RL, RR = 0, 1, 2, 3
+POS = bounds(gt=0)
+
+
+@dataclass(frozen=True)
+class EspTuning:
+    activation: Activation
+    k_yaw_nmps: float = field(metadata=bounds(ge=0, doc="N m per rad/s of yaw-rate error"))
+    k_yaw_d_nms2: float = field(metadata=bounds(ge=0, doc="N m per rad/s^2"))
+    k_beta_nmprad: float = field(metadata=bounds(ge=0))
+    k_beta_d_nms: float = field(metadata=bounds(ge=0))
+    max_pressure_bar: float = field(metadata=POS)
+    rate_barps: float = field(metadata=POS)
+    slip_limit: float = field(metadata=bounds(gt=0, lt=1, doc="wheel slip above which the pressure is cut"))
+    slip_gain_barps: float = field(metadata=bounds(ge=0, doc="pressure cut rate per unit slip above the limit,"
+                                                        " bar/s"))
+    understeer_brakes: bool = True
 
 
 def moment_law(k_yaw, k_yaw_d, k_beta, k_beta_d, yaw_error, yaw_error_rate, beta, beta_rate) -> float:
@@ -29,12 +50,16 @@ def braked_wheel(moment: float, oversteer: bool) -> int:
 class BrakeAllocator:
     def __init__(self, tuning: EspTuning, vm: VehicleModel):
         self.t, self.vm = tuning, vm
-        self.pmax = min(tuning.max_pressure_bar, vm.max_brake_pressure_bar) * BAR
+        self.pmax = bar_to_pa(min(tuning.max_pressure_bar, vm.max_brake_pressure_bar))
         self.reset()
 
     def reset(self) -> None:
         self.pressure = [0.0] * 4
         self.allowed = [self.pmax] * 4
+
+    def release(self) -> None:
+        """Every request to zero at once (the slip limiter's ceilings stand)."""
+        self.pressure = [0.0] * 4
 
     def demand(self, moment: float, oversteer: bool) -> list[float]:
         """Wheel pressures (Pa) that produce |moment| on one wheel."""
@@ -43,7 +68,7 @@ class BrakeAllocator:
         if moment == 0.0 or (not oversteer and not self.t.understeer_brakes):
             return out
         w = braked_wheel(moment, oversteer)
-        gain = (vm.brake_gain_front_nmpbar if w < 2 else vm.brake_gain_rear_nmpbar) / BAR
+        gain = (vm.brake_gain_front_nmpbar if w < 2 else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
         out[w] = abs(moment) / abs(vm.wheel_y_m[w]) * vm.wheel_radius_m / gain
         return out
 
@@ -58,10 +83,10 @@ class BrakeAllocator:
 
     def update(self, demand: list[float], slip: list[float], dt: float) -> list[float]:
         t = self.t
-        step = t.rate_barps * BAR * dt
+        step = bar_to_pa(t.rate_barps) * dt
         for i in range(4):
             if slip[i] > t.slip_limit:
-                cut = t.slip_gain_barpslip * BAR * (slip[i] - t.slip_limit)
+                cut = t.slip_gain_barps * dt * PA_PER_BAR * (slip[i] - t.slip_limit)
                 self.allowed[i] = max(0.0, min(self.allowed[i], self.pressure[i]) - cut)
             else:
                 self.allowed[i] = min(self.pmax, self.allowed[i] + step)
@@ -76,7 +101,7 @@ class BrakeAllocator:
         vm = self.vm
         m = 0.0
         for i, p in enumerate(pressure):
-            gain = (vm.brake_gain_front_nmpbar if i < 2 else vm.brake_gain_rear_nmpbar) / BAR
+            gain = (vm.brake_gain_front_nmpbar if i < 2 else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
             force = p * gain / vm.wheel_radius_m
             m += force * vm.wheel_y_m[i]
         return m

@@ -13,12 +13,25 @@ The lateral accelerometer reads a_y + g sin(roll); the roll is taken from the ca
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from .calibration import Estimation, VehicleModel
+from common.units import G
+from typedtoml import bounds
+
 from .signals import Inputs
+from .vehicle_model import VehicleModel
 
-G = 9.81
+
+@dataclass(frozen=True)
+class Estimation:
+    sideslip_blend_per_s: float = field(default=1.0, metadata=bounds(gt=0, doc="complementary filter: pull of"
+                                                                               " the model estimate, 1/s"))
+    rear_linear_slip_deg: float = field(default=4.0, metadata=bounds(gt=0, doc="rear slip angle up to which the"
+                                                                               " model estimate is trusted"))
+    yaw_accel_filter_s: float = field(default=0.03, metadata=bounds(gt=0))
+    braked_wheel_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="a wheel with more request is not"
+                                                                           " used for the speed"))
+    speed_accel_margin_mps2: float = field(default=2.0, metadata=bounds(gt=0))
 
 
 @dataclass
@@ -47,29 +60,33 @@ class Estimator:
         self.vm, self.cal = vm, cal
         self.state = EstimatorState()
 
+    def restart(self) -> None:
+        """Start again from the next inputs (after a fault): the speed is taken as measured, not filtered."""
+        self.state.initialised = False
+
     def speed(self, inp: Inputs, dt: float, braked: tuple[bool, ...]) -> float:
         vm, s = self.vm, self.state
-        at_cg = [w + inp.yaw_rate_radps * y for w, y in zip(inp.wheel_speed_mps, vm.wheel_y_m)]
+        at_cg = [w + inp.yaw_rate * y for w, y in zip(inp.wheel_speed, vm.wheel_y_m)]
         free = [v for v, b in zip(at_cg, braked) if not b] or at_cg
         top = sorted(free, reverse=True)[:2]
         candidate = sum(top) / len(top)
         if not s.initialised:
             return candidate
         margin = self.cal.speed_accel_margin_mps2 * dt
-        lo = s.speed_mps + (inp.long_accel_mps2 * dt) - margin
-        hi = s.speed_mps + (inp.long_accel_mps2 * dt) + margin
+        lo = s.speed_mps + (inp.long_accel * dt) - margin
+        hi = s.speed_mps + (inp.long_accel * dt) + margin
         return min(max(candidate, lo), hi)
 
     def update(self, inp: Inputs, dt: float, brake_moment_nm: float, braked: tuple[bool, ...]) -> Estimate:
         vm, cal, s = self.vm, self.cal, self.state
         v = self.speed(inp, dt, braked)
-        r = inp.yaw_rate_radps
+        r = inp.yaw_rate
         if not s.initialised:
             s.yaw_rate_prev = r
         raw = (r - s.yaw_rate_prev) / dt
         k = dt / (cal.yaw_accel_filter_s + dt)
         s.yaw_accel += k * (raw - s.yaw_accel)
-        ay_imu = inp.lat_accel_mps2 - s.yaw_accel * vm.imu_x_m
+        ay_imu = inp.lat_accel - s.yaw_accel * vm.imu_x_m
         ay = ay_imu / (1.0 + G * vm.roll_gradient_radpmps2)
         vs = max(v, 1.0)
         fyr = (vm.lf_m * vm.mass_kg * ay - vm.yaw_inertia_kgm2 * s.yaw_accel + brake_moment_nm) / vm.wheelbase_m

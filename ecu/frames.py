@@ -1,27 +1,31 @@
 """The ECU's side of the wire: sensor frames to conditioned inputs, outputs to command frames.
 
-Only the shared codec touches bytes. A sensor message that is missing beyond its DBC timeout, or whose quality
-bits say invalid, makes the inputs invalid; a frame that fails its CRC or sequence check is ignored (and flagged),
-so the last good values stand until the timeout.
+Only the shared codec touches bytes, and only the wire table (ecu.wire) knows which signal carries what. A sensor
+message that is missing beyond its DBC timeout, or whose quality signal is not all-valid, makes the inputs
+invalid; a frame that fails its CRC or sequence check is ignored (and flagged), so the last good values stand
+until the timeout.
 """
 from __future__ import annotations
 
 import math
 
+from common.wheels import WHEELS
 from dbc.codec import Packer, Parser
 from dbc.schedule import Schedule
+from dbc.wire import ECHOED_FRAME
 
-from .calibration import MODES
+from .modes import mode_index
 from .signals import Inputs, Outputs
+from .wire import SENSORS, WIRE
 
-BAR = 1e5
-SENSORS = ("ESC_WheelSpeeds", "ESC_Dynamics", "ESC_Driver")
 ERROR_COUNTERS = ("crc_errors", "wrong_sequence", "wrong_length", "repeated")
+WHEEL_FIELDS = tuple(f"wheel_speed_{w}" for w in WHEELS)
 
 
 class EcuFrames:
     def __init__(self, mode: str):
         self.mode = mode
+        self.mode_index = mode_index(mode)
         self.packer = Packer("ECU")
         self.parser = Parser("ECU")
         self.schedule = Schedule(self.packer)
@@ -48,32 +52,19 @@ class EcuFrames:
         if timeout:
             nan = math.nan
             return Inputs(t, (nan,) * 4, nan, nan, nan, nan, nan, 0, True, e2e)
-        w, d, s = (p.values(n) for n in SENSORS)
-        quality = w["WhlSpd_Qf"] == 0xF and d["Dyn_Qf"] == 0x7 and s["Drv_Qf"] == 0x3
-        speeds = tuple(w[f"WhlSpd_{k}"] / 3.6 for k in ("FL", "FR", "RL", "RR"))
-        if not quality:
-            speeds = (math.nan,) * 4
-        return Inputs(t, speeds, math.radians(d["YawRate"]), d["LatAccel"], d["LongAccel"],
-                      math.radians(s["SteeringWheelAngle"]), s["MasterCylPressure"] * BAR,
-                      p.counter("ESC_Dynamics") or 0, False, e2e)
+        v: dict[str, float] = {}
+        valid = True
+        for name in SENSORS:
+            frame = p.values(name)
+            v.update(WIRE.decode(name, frame))
+            valid = valid and WIRE.all_valid(name, frame)
+        speeds = tuple(v[f] for f in WHEEL_FIELDS) if valid else (math.nan,) * 4   # implausible: the fault path
+        return Inputs(t, speeds, v["yaw_rate"], v["lat_accel"], v["long_accel"], v["handwheel"],
+                      v["master_pressure"], p.counter(ECHOED_FRAME) or 0, False, e2e)
 
     def values(self, name: str, o: Outputs) -> dict:
-        if name == "ECU_BrakeCmd":
-            fl, fr, rl, rr = (v / BAR for v in o.pressure_pa)
-            return {"BrakeCmd_SensorEcho": o.sensor_counter, "PressReq_FL": fl, "PressReq_FR": fr,
-                    "PressReq_RL": rl, "PressReq_RR": rr}
-        if name == "ECU_AfsCmd":
-            return {"AfsCmd_SensorEcho": o.sensor_counter, "AfsAngleReq": math.degrees(o.afs_angle_rad),
-                    "AfsActive": int(o.afs_active), "EspActive": int(o.esp_active)}
-        if name == "ECU_Status":
-            f = o.faults
-            return {"EcuMode": MODES.index(self.mode), "AfsActive": int(o.afs_active),
-                    "EspActive": int(o.esp_active), "Oversteer": int(o.oversteer), "Understeer": int(o.understeer),
-                    "FaultSensorTimeout": int(f.timeout), "FaultSensorE2E": int(f.e2e),
-                    "FaultSensorRange": int(f.range), "FaultDegraded": int(o.degraded),
-                    "YawMomentReq": o.yaw_moment_nm, "RefYawRate": math.degrees(o.ref_yaw_rate_radps),
-                    "BetaEst": math.degrees(o.beta_est_rad)}
-        raise KeyError(name)
+        """DBC values of a frame the ECU sends."""
+        return WIRE.encode(name, {**o.fields(), "mode": self.mode_index})
 
     def command_frames(self, o: Outputs, t: float) -> list[tuple[int, bytes]]:
         return [self.packer.encode(n, self.values(n, o)) for n in self.schedule.due(t)]

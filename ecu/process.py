@@ -27,18 +27,21 @@ from pathlib import Path
 import can
 
 from dbc.codec import frame_id
+from dbc.wire import TIME_FRAME
 from node.lifecycle import Node, open_node
 from node.realtime import RateKeeper, stats
 from node.transport import send_frame
 from rrlog import Target, recorder_for
 
-from .calibration import load_tuning, load_vehicle_model
+from .calibration import load_tuning
 from .core import EcuCore
-from .frames import SENSORS, EcuFrames
+from .frames import EcuFrames
 from .rows import RowWriter, ecu_row
 from .rrlog_ecu import EcuLog
+from .signals import FAULT_NAMES
+from .vehicle_model import load_vehicle_model
+from .wire import SENSORS
 
-TIME_FRAME = "PLANT_SimTime"
 WAIT_POLL_S = 0.1
 # A cycle without a new sample waits this long for one (a plant running a little late) before it holds; the
 # wait also lets the reader thread take what is pending before a timeout is declared.
@@ -205,7 +208,7 @@ class EcuProcess(Node):
         return f"stopped ({self.stop.reason})" if self.stop else self.exit
 
     def last_t(self) -> float:
-        last = self.frames.parser.last_time("PLANT_SimTime")
+        last = self.frames.parser.last_time(TIME_FRAME)
         return 0.0 if last is None else last
 
     # --- on the way out --------------------------------------------------------------------------------------
@@ -215,7 +218,7 @@ class EcuProcess(Node):
         faults = None
         if self.last_out is not None:
             f = self.last_out.faults
-            faults = {"timeout": f.timeout, "e2e": f.e2e, "range": f.range, "degraded": self.last_out.degraded}
+            faults = {**{n: getattr(f, n) for n in FAULT_NAMES}, "degraded": self.last_out.degraded}
         return {"node": "ECU", "bus": self.description, "clock": self.cfg.clock, "mode": self.cfg.mode,
                 "t0": self.t0, "exit": self.exit, "rows": self.rows.rows if self.rows else 0,
                 "core_steps": self.steps, "held_cycles": self.held, "catch_up_cycles": self.catch_ups,

@@ -3,10 +3,20 @@ desired sideslip (zero, eq. 16 ff.) with its bound."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
-from .calibration import Reference, VehicleModel
+from common.units import G
+from typedtoml import bounds
 
-G = 9.81
+from .vehicle_model import VehicleModel
+
+
+@dataclass(frozen=True)
+class Reference:
+    friction: float = field(default=1.0, metadata=bounds(gt=0, le=1.5, doc="road friction assumed for the bounds"))
+    yaw_bound_factor: float = field(default=0.85, metadata=bounds(gt=0, le=1.2, doc="|r_d| <= f mu g / v"))
+    sideslip_bound_factor: float = field(default=0.02, metadata=bounds(gt=0, doc="|beta_d| <= atan(f mu g)"))
+    min_speed_kmh: float = field(default=10.0, metadata=bounds(ge=0, doc="no control below this speed"))
 
 
 def desired_yaw_rate(road_wheel_rad: float, speed_mps: float, vm: VehicleModel, ref: Reference) -> float:

@@ -1,4 +1,5 @@
-"""One row of ecu.csv per ECU cycle: commands, fault flags and the core's log, in SI units.
+"""One row of ecu.csv per ECU cycle: commands, fault flags and the cycle's log, in SI units, the columns named
+from their declarations (ecu.signals).
 
 The writer appends row by row and flushes each, so a killed ECU leaves a complete file up to its last cycle.
 """
@@ -7,19 +8,20 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from .core import LOG_KEYS
-from .signals import WHEELS, Outputs
+from common.layout import columns_of
+
+from .signals import COMMAND_COLUMNS, FAULT_NAMES, LOG_NAMES, CycleLog, Outputs
 
 # a cycle's values after its time: the columns of ecu.csv and of the recording's ECU table
-FIELDS = ("afs_cmd_rad", *(f"pressure_cmd_{w}_pa" for w in WHEELS), "fault_timeout", "fault_e2e", "fault_range",
-          "degraded", *LOG_KEYS)
+FIELDS = (*(f.column(w) for f, w in COMMAND_COLUMNS), *(f"fault_{n}" for n in FAULT_NAMES), "degraded",
+          *(f.column() for f, _ in columns_of(CycleLog)))
 
 
 def output_values(o: Outputs) -> list:
-    """The values of FIELDS: the fault flags stay bools (True/False in ecu.csv), the core's log is floats."""
-    f, log = o.faults, o.log
-    return [o.afs_angle_rad, *o.pressure_pa, f.timeout, f.e2e, f.range, o.degraded,
-            *(float(log[k]) for k in LOG_KEYS)]
+    """The values of FIELDS: the fault flags stay bools (True/False in ecu.csv), the log is floats."""
+    c, f, log = o.commands, o.faults, o.log
+    return [c.afs_cmd, *c.pressure_cmd, *(getattr(f, n) for n in FAULT_NAMES), o.degraded,
+            *(float(getattr(log, n)) for n in LOG_NAMES)]
 
 
 def ecu_row(t: float, o: Outputs) -> dict:

@@ -1,30 +1,42 @@
-"""What crosses the ECU's boundary, in SI units: conditioned sensor inputs in, actuator commands and status out."""
+"""What crosses the ECU's boundary and what it logs, declared once, in SI units: conditioned sensor inputs in;
+actuator commands, fault flags and the cycle's log out. Each quantity carries its unit and how it shows in the
+recording (common.layout.value); ecu.csv's columns, the recording's entities and the wire table derive from these
+declarations. The log is a slotted dataclass, so a misspelt field is an error, not a silently dropped key.
+"""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import dataclasses
+from dataclasses import dataclass
 
-WHEELS = ("fl", "fr", "rl", "rr")
+from common.layout import View, columns_of, fields_of, value
+from common.wheels import WHEELS
+
+EST, REF, ERR, ACT, DEC, MOM, CMD = ("ecu/estimate", "ecu/reference", "ecu/error", "ecu/active", "ecu/decision",
+                                     "ecu/moment", "ecu/commands")
 
 
 @dataclass(frozen=True)
 class Inputs:
     t: float
-    wheel_speed_mps: tuple[float, float, float, float]
-    yaw_rate_radps: float
-    lat_accel_mps2: float
-    long_accel_mps2: float
-    handwheel_rad: float
-    master_pressure_pa: float
-    sensor_counter: int = 0                 # alive counter of the dynamics frame, echoed in the commands
+    wheel_speed: tuple[float, float, float, float] = value("m/s", "wheel speeds (fl, fr, rl, rr)", wheels=True)
+    yaw_rate: float = value("rad/s", "yaw-rate sensor")
+    lat_accel: float = value("m/s^2", "lateral accelerometer (specific force, body y)")
+    long_accel: float = value("m/s^2", "longitudinal accelerometer")
+    handwheel: float = value("rad", "handwheel angle")
+    master_pressure: float = value("Pa", "master-cylinder pressure")
+    sensor_counter: int = 0                 # alive counter of the echoed sensor frame, echoed in the commands
     timeout: bool = False                   # a sensor frame is missing beyond its timeout
     e2e_error: bool = False                 # the latest sensor frame failed its CRC or counter check
 
 
 @dataclass(frozen=True)
 class Faults:
-    timeout: bool = False
-    e2e: bool = False
-    range: bool = False
+    timeout: bool = value("-", "a sensor message is missing beyond its timeout",
+                          View("ecu/faults/timeout", "input timeout", unit="0/1"), False)
+    e2e: bool = value("-", "a sensor frame failed its CRC or sequence check",
+                      View("ecu/faults/e2e", "E2E error", unit="0/1"), False)
+    range: bool = value("-", "a sensor value is out of range or implausible",
+                        View("ecu/faults/range", "implausible input", unit="0/1"), False)
 
     @property
     def any(self) -> bool:
@@ -34,17 +46,67 @@ class Faults:
 
 
 @dataclass(frozen=True)
+class Commands:
+    afs_cmd: float = value("rad", "corrective road-wheel angle", View(f"{CMD}/afs", "AFS angle, command"))
+    pressure_cmd: tuple[float, float, float, float] = value("Pa", "wheel-pressure requests", View(
+        CMD + "/pressure/{w}", "pressure request {w}"), wheels=True)
+
+
+@dataclass(slots=True)
+class CycleLog:
+    """What one ECU cycle logs besides its commands and faults (zero where a part did not run)."""
+    speed_est: float = value("m/s", "vehicle speed estimate", View(f"{EST}/speed", "speed, estimate"))
+    beta_est: float = value("rad", "sideslip estimate", View(f"{EST}/sideslip", "sideslip, estimate"))
+    beta_model: float = value("rad", "single-track model's sideslip", View(f"{EST}/sideslip_model", "sideslip, model"))
+    beta_rate_est: float = value("rad/s", "sideslip rate", View(f"{EST}/sideslip_rate", "sideslip rate, estimate"))
+    ref_yaw_rate: float = value("rad/s", "desired yaw rate", View(f"{REF}/yaw_rate", "yaw rate, desired"))
+    yaw_error: float = value("rad/s", "yaw rate minus desired", View(f"{ERR}/yaw_rate", "yaw-rate error"))
+    yaw_accel_est: float = value("rad/s^2", "yaw acceleration, filtered",
+                                 View(f"{EST}/yaw_accel", "yaw acceleration, estimate"))
+    lat_accel_cg: float = value("m/s^2", "lateral acceleration at the CG, roll-corrected",
+                                View(f"{EST}/lat_accel", "lateral acceleration at CG"))
+    rear_slip_est: float = value("rad", "rear slip angle", View(f"{EST}/rear_slip", "rear slip angle, estimate"))
+    model_trust: float = value("-", "pull towards the model estimate", View(f"{EST}/model_trust", "model trust"))
+    beta_bound: float = value("rad", "sideslip bound", View(f"{REF}/sideslip_bound/upper", "sideslip bound"))
+    road_wheel_driver: float = value("rad", "driver's road-wheel angle",
+                                     View(f"{REF}/road_wheel_driver", "road-wheel angle, driver"))
+    afs_target: float = value("rad", "AFS angle the mode asks for", View(f"{DEC}/afs_target", "AFS target"))
+    yaw_moment: float = value("N m", "yaw moment given to the brakes", View(f"{MOM}/brakes", "yaw moment by brakes"))
+    oversteer: float = value("-", "oversteer detected", View(f"{DEC}/oversteer", "oversteer", unit="0/1"))
+    understeer: float = value("-", "understeer detected", View(f"{DEC}/understeer", "understeer", unit="0/1"))
+    afs_active: float = value("-", "the AFS intervenes", View(f"{ACT}/afs", "AFS active", unit="0/1"))
+    esp_active: float = value("-", "the ESP intervenes", View(f"{ACT}/esp", "ESP active", unit="0/1"))
+    afs_authority: float = value("-", "front-axle lateral authority",
+                                 View(f"{DEC}/afs_authority", "front-axle authority"))
+    moment_total: float = value("N m", "yaw-moment demand", View(f"{MOM}/total", "yaw moment demand"))
+    moment_afs: float = value("N m", "yaw moment credited to the AFS", View(f"{MOM}/afs", "yaw moment by AFS"))
+    front_slip_est: float = value("rad", "front slip angle", View(f"{EST}/front_slip", "front slip angle, estimate"))
+    slip_est_0: float = value("-", "wheel slip estimate, fl", View(f"{EST}/wheel_slip/fl", "wheel slip, estimate fl"))
+    slip_est_1: float = value("-", "wheel slip estimate, fr", View(f"{EST}/wheel_slip/fr", "wheel slip, estimate fr"))
+    slip_est_2: float = value("-", "wheel slip estimate, rl", View(f"{EST}/wheel_slip/rl", "wheel slip, estimate rl"))
+    slip_est_3: float = value("-", "wheel slip estimate, rr", View(f"{EST}/wheel_slip/rr", "wheel slip, estimate rr"))
+    fault: float = value("-", "the cycle ran the fault path")
+
+
+@dataclass(frozen=True)
 class Outputs:
-    afs_angle_rad: float
-    pressure_pa: tuple[float, float, float, float]
-    afs_active: bool
-    esp_active: bool
-    oversteer: bool
-    understeer: bool
-    yaw_moment_nm: float
-    ref_yaw_rate_radps: float
-    beta_est_rad: float
+    commands: Commands
     faults: Faults
     degraded: bool
     sensor_counter: int
-    log: dict = field(default_factory=dict, compare=False)
+    log: CycleLog
+
+    def fields(self) -> dict[str, float]:
+        """Every output quantity by its field name (per-wheel ones as name_fl ...), for the wire."""
+        c, f = self.commands, self.faults
+        out = {"afs_cmd": c.afs_cmd, **{n: p for n, p in zip(PRESSURE_FIELDS, c.pressure_cmd)},
+               "degraded": self.degraded, "sensor_counter": self.sensor_counter}
+        out.update((f"fault_{name}", getattr(f, name)) for name in FAULT_NAMES)
+        out.update((name, getattr(self.log, name)) for name in LOG_NAMES)
+        return out
+
+
+FAULT_NAMES = tuple(f.name for f in fields_of(Faults))
+LOG_NAMES = tuple(f.name for f in dataclasses.fields(CycleLog))
+COMMAND_COLUMNS = columns_of(Commands)
+PRESSURE_FIELDS = tuple(f"pressure_cmd_{w}" for w in WHEELS)

@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from ecu.calibration import VehicleModel
+from ecu.vehicle_model import VehicleModel
 from plant_sim.journal import read_journal
 from plant_sim.plant import DEFAULT_STEP_S as PLANT_STEP_S
 from plant_sim.signals import truth_columns, write_csv

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ecu.calibration import VehicleModel, load_vehicle_model, write_vehicle_model
+from ecu.vehicle_model import VehicleModel, load_vehicle_model, write_vehicle_model
 from plant_sim.derived import derive
 from plant_sim.params import Vehicle
 

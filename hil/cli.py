@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from node.lifecycle import CLOCKS
-from ecu.calibration import MODES
+from ecu.modes import MODES
 from rrlog.target import DEFAULT_LIVE
 from typedtoml import ConfigError, parse_sets
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ecu.calibration import MODES
+from ecu.modes import MODES
 
 from .compare import compare
 from .rerun_log import FILES

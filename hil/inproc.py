@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ecu.calibration import Tuning, VehicleModel
+from ecu.calibration import Tuning
+from ecu.vehicle_model import VehicleModel
 from ecu.core import EcuCore
 from ecu.frames import EcuFrames
 from ecu.rows import ecu_row

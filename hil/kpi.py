@@ -9,8 +9,8 @@ import numpy as np
 
 from common.units import G
 from common.wheels import WHEELS
-from ecu.calibration import Reference, VehicleModel
-from ecu.reference import desired_yaw_rate
+from ecu.reference import Reference, desired_yaw_rate
+from ecu.vehicle_model import VehicleModel
 from plant_sim import course
 from plant_sim.params import Vehicle
 from plant_sim.scenario import Scenario

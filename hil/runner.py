@@ -5,7 +5,9 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from ecu.calibration import MODES, Tuning, VehicleModel, load_tuning
+from ecu.calibration import Tuning, load_tuning
+from ecu.modes import MODES
+from ecu.vehicle_model import VehicleModel
 from ecu.rows import RowWriter
 from plant_sim.cli import split_sets
 from plant_sim.derived import derive

@@ -4,7 +4,8 @@ import math
 import pytest
 
 from config_support import edited, raises
-from ecu.calibration import TUNING_DIR, load_tuning, load_vehicle_model
+from ecu.calibration import TUNING_DIR, load_tuning
+from ecu.vehicle_model import load_vehicle_model
 from ecu.core import EcuCore
 from ecu.signals import Inputs
 from hil.calibrate import write_for
@@ -37,28 +38,28 @@ def test_oversteer_brakes_the_front_outer_wheel_against_the_rotation(vm):
     core = EcuCore("esp", vm, load_tuning())
     # left turn: the driver asks for little yaw (30 deg handwheel) but the car yaws at 0.45 rad/s
     out = drive(core, 40, yaw_rate=0.45, handwheel_deg=30.0)
-    assert out.oversteer and not out.understeer and out.esp_active
-    assert out.yaw_moment_nm < 0                         # clockwise: against the left rotation
-    p = out.pressure_pa
+    assert out.log.oversteer and not out.log.understeer and out.log.esp_active
+    assert out.log.yaw_moment < 0                         # clockwise: against the left rotation
+    p = out.commands.pressure_cmd
     assert p[FR] > 1e5 and p[FL] == p[RL] == p[RR] == 0.0
 
 
 def test_oversteer_right_turn_mirrors(vm):
     out = drive(EcuCore("esp", vm, load_tuning()), 40, yaw_rate=-0.45, handwheel_deg=-30.0)
-    assert out.yaw_moment_nm > 0 and out.pressure_pa[FL] > 1e5 and out.pressure_pa[FR] == 0.0
+    assert out.log.yaw_moment > 0 and out.commands.pressure_cmd[FL] > 1e5 and out.commands.pressure_cmd[FR] == 0.0
 
 
 def test_understeer_brakes_the_rear_inner_wheel(vm):
     out = drive(EcuCore("esp", vm, load_tuning()), 40, yaw_rate=0.10, handwheel_deg=60.0)
-    assert out.understeer and out.yaw_moment_nm > 0
-    p = out.pressure_pa
+    assert out.log.understeer and out.log.yaw_moment > 0
+    p = out.commands.pressure_cmd
     assert p[RL] > 0.5e5 and p[FL] == p[FR] == p[RR] == 0.0
 
 
 def test_afs_countersteers_an_oversteer(vm):
     out = drive(EcuCore("afs", vm, load_tuning()), 40, yaw_rate=0.45, handwheel_deg=30.0)
-    assert out.afs_active and out.afs_angle_rad < 0 and out.pressure_pa == (0.0, 0.0, 0.0, 0.0)
-    assert abs(out.afs_angle_rad) <= math.radians(vm.afs_max_deg) + 1e-12
+    assert out.log.afs_active and out.commands.afs_cmd < 0 and out.commands.pressure_cmd == (0.0, 0.0, 0.0, 0.0)
+    assert abs(out.commands.afs_cmd) <= math.radians(vm.afs_max_deg) + 1e-12
 
 
 def test_integrated_never_commands_opposing_moments(vm):
@@ -66,14 +67,14 @@ def test_integrated_never_commands_opposing_moments(vm):
     for k in range(200):
         r = 0.6 * math.sin(2 * math.pi * 0.8 * k * core.dt)
         out = core.step(inputs(k * core.dt, r, 40.0 * math.sin(2 * math.pi * 0.6 * k * core.dt), counter=k % 16))
-        afs_moment, brake_moment = out.log["moment_afs_nm"], out.log["yaw_moment_nm"]
+        afs_moment, brake_moment = out.log.moment_afs, out.log.yaw_moment
         assert afs_moment * brake_moment >= 0.0
 
 
 def test_none_commands_nothing_but_estimates(vm):
     out = drive(EcuCore("none", vm, load_tuning()), 30, yaw_rate=0.45, handwheel_deg=30.0)
-    assert out.afs_angle_rad == 0.0 and out.pressure_pa == (0.0,) * 4
-    assert out.log["speed_est_mps"] == pytest.approx(22.0, abs=0.01)
+    assert out.commands.afs_cmd == 0.0 and out.commands.pressure_cmd == (0.0,) * 4
+    assert out.log.speed_est == pytest.approx(22.0, abs=0.01)
 
 
 @pytest.mark.parametrize("bad", [
@@ -85,14 +86,14 @@ def test_none_commands_nothing_but_estimates(vm):
 def test_bad_inputs_give_no_command_and_a_fault(vm, bad):
     core = EcuCore("integrated", vm, load_tuning())
     good = drive(core, 40, yaw_rate=0.45, handwheel_deg=30.0)
-    assert good.afs_angle_rad != 0.0                     # commanding before the fault
+    assert good.commands.afs_cmd != 0.0                     # commanding before the fault
     kw = dict(yaw_rate=0.45, handwheel_deg=30.0)
     kw.update(bad)
     outs = [core.step(inputs(1.0 + k * core.dt, **kw)) for k in range(40)]
     for o in outs:
-        assert o.pressure_pa == (0.0,) * 4 and o.degraded and o.faults.any
-        assert not o.afs_active and not o.esp_active
-    angles = [abs(o.afs_angle_rad) for o in outs]
+        assert o.commands.pressure_cmd == (0.0,) * 4 and o.degraded and o.faults.any
+        assert not o.log.afs_active and not o.log.esp_active
+    angles = [abs(o.commands.afs_cmd) for o in outs]
     assert all(b <= a for a, b in zip(angles, angles[1:])) and angles[-1] == 0.0     # ramps to zero
     assert outs[0].faults.timeout == bool(bad.get("timeout")) and outs[0].faults.range != bool(bad.get("timeout"))
 
@@ -101,7 +102,7 @@ def test_e2e_error_flags_without_stopping_control(vm):
     core = EcuCore("esp", vm, load_tuning())
     drive(core, 40, yaw_rate=0.45, handwheel_deg=30.0)
     out = core.step(inputs(1.0, 0.45, 30.0, e2e_error=True))
-    assert out.faults.e2e and not out.degraded and out.esp_active
+    assert out.faults.e2e and not out.degraded and out.log.esp_active
 
 
 def test_core_is_deterministic(vm):

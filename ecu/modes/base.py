@@ -1,0 +1,55 @@
+"""What every mode shares: the upper layer's view of the cycle it is given, what it hands the lower layers, and
+the small interface each mode implements (the way openpilot's lateral controllers share one base class)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from ..afs import AfsController
+from ..esp import BrakeAllocator
+from ..vehicle_model import VehicleModel
+
+
+@dataclass(frozen=True)
+class Situation:
+    """The cycle as the upper layer sees it, in SI units."""
+    dt: float
+    speed: float                 # estimated vehicle speed
+    yaw_rate: float              # measured
+    ref_yaw_rate: float          # desired, bounded by friction
+    yaw_error: float             # measured minus desired
+    yaw_error_rate: float
+    beta: float                  # sideslip estimate
+    beta_rate: float
+    oversteer: bool
+    road_wheel_driver: float     # the driver's road-wheel angle
+    slow: bool                   # below the speed where control acts
+
+
+@dataclass
+class Demand:
+    """What a mode asks of the lower layers this cycle, and its own log quantities (ecu.signals.CycleLog)."""
+    afs_target: float | None = None                      # None: the AFS fades out
+    esp_demand: list[float] = field(default_factory=lambda: [0.0] * 4)      # wheel pressures, Pa
+    moment: float = 0.0                                  # yaw moment given to the brakes, N m
+    afs_on: bool = False
+    esp_on: bool = False
+    afs_authority: float = 0.0
+    moment_total: float = 0.0
+    moment_afs: float = 0.0
+    front_slip_est: float = 0.0
+
+
+class Mode:
+    """A control mode: `reset()` forgets its state (the fault path calls it), `step(situation)` gives its demand.
+    The lower-layer controllers (AFS, brakes) are shared with the core, which runs them after the mode."""
+    name: ClassVar[str]
+
+    def __init__(self, tuning, vm: VehicleModel, afs: AfsController, brakes: BrakeAllocator):
+        self.tuning, self.vm, self.afs, self.brakes = tuning, vm, afs, brakes
+
+    def reset(self) -> None:
+        """Nothing to forget by default."""
+
+    def step(self, s: Situation) -> Demand:
+        raise NotImplementedError

@@ -1,0 +1,79 @@
+"""The modes without coordination: none (estimation only), the AFS alone, the ESP alone, and both in parallel,
+each with exactly the gains, thresholds and limits it has alone (the paper's non-integrated baseline)."""
+from __future__ import annotations
+
+from ..activation import Activator, triggers
+from ..esp import moment_law
+from .base import Demand, Mode, Situation
+
+
+class NoControl(Mode):
+    name = "none"
+
+    def step(self, s: Situation) -> Demand:
+        return Demand()
+
+
+class AfsAlone(Mode):
+    name = "afs"
+
+    def __init__(self, *args):
+        super().__init__(*args)
+        self.act = Activator(self.tuning.afs.activation)
+
+    def reset(self) -> None:
+        self.act.reset()
+
+    def step(self, s: Situation) -> Demand:
+        return afs_demand(self, self.act, s, Demand())
+
+
+class EspAlone(Mode):
+    name = "esp"
+
+    def __init__(self, *args):
+        super().__init__(*args)
+        self.act = Activator(self.tuning.esp.activation)
+
+    def reset(self) -> None:
+        self.act.reset()
+
+    def step(self, s: Situation) -> Demand:
+        return esp_demand(self, self.act, s, Demand())
+
+
+class Parallel(Mode):
+    name = "parallel"
+
+    def __init__(self, *args):
+        super().__init__(*args)
+        self.act_afs = Activator(self.tuning.afs.activation)
+        self.act_esp = Activator(self.tuning.esp.activation)
+
+    def reset(self) -> None:
+        self.act_afs.reset()
+        self.act_esp.reset()
+
+    def step(self, s: Situation) -> Demand:
+        return esp_demand(self, self.act_esp, s, afs_demand(self, self.act_afs, s, Demand()))
+
+
+def afs_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
+    """The standalone AFS law, when its activation (eqs. 20-21, with its hold) says so."""
+    trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
+    d.afs_on = act.update(trig, s.dt) and not s.slow
+    if d.afs_on:
+        d.afs_target = mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate)
+    return d
+
+
+def esp_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
+    """The standalone ESP moment law on one wheel, when its activation says so."""
+    t = mode.tuning.esp
+    trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
+    d.esp_on = act.update(trig, s.dt) and not s.slow
+    if d.esp_on:
+        d.moment = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error,
+                              s.yaw_error_rate, s.beta, s.beta_rate)
+        d.esp_demand = mode.brakes.demand(d.moment, s.oversteer)
+    return d
