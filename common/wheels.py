@@ -3,6 +3,7 @@ from __future__ import annotations
 
 WHEELS = ("fl", "fr", "rl", "rr")
 N_WHEELS = len(WHEELS)
+FL, FR, RL, RR = range(N_WHEELS)
 FRONT = (True, True, False, False)
 LEFT = (True, False, True, False)           # ISO 8855: y points left
 

@@ -88,6 +88,10 @@ class Wire:
     def fields(self, message: str) -> list[str]:
         return [c.field for c in self._links[message]]
 
+    def signals(self, message: str) -> list[str]:
+        """The linked signals of a message (none if the node has no table for it)."""
+        return [c.signal for c in self._links.get(message, [])]
+
     def encode(self, message: str, values: Mapping[str, float]) -> dict[str, float]:
         """DBC values of `message` from the node's SI values (every linked field must be given), its quality
         signals set to all-valid."""

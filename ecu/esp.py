@@ -10,12 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from common.units import PA_PER_BAR, bar_to_pa
+from common.wheels import FL, FR, RL, RR, is_front
 from typedtoml import bounds
 
 from .activation import Activation
 from .vehicle_model import VehicleModel
 
-FL, FR, RL, RR = 0, 1, 2, 3
 POS = bounds(gt=0)
 
 
@@ -68,7 +68,7 @@ class BrakeAllocator:
         if moment == 0.0 or (not oversteer and not self.t.understeer_brakes):
             return out
         w = braked_wheel(moment, oversteer)
-        gain = (vm.brake_gain_front_nmpbar if w < 2 else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
+        gain = (vm.brake_gain_front_nmpbar if is_front(w) else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
         out[w] = abs(moment) / abs(vm.wheel_y_m[w]) * vm.wheel_radius_m / gain
         return out
 
@@ -101,7 +101,7 @@ class BrakeAllocator:
         vm = self.vm
         m = 0.0
         for i, p in enumerate(pressure):
-            gain = (vm.brake_gain_front_nmpbar if i < 2 else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
+            gain = (vm.brake_gain_front_nmpbar if is_front(i) else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
             force = p * gain / vm.wheel_radius_m
             m += force * vm.wheel_y_m[i]
         return m

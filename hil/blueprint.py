@@ -10,10 +10,10 @@ from pathlib import Path
 
 import rerun.blueprint as rrb
 
+from common.wheels import WHEELS
 from rrlog import APP_ID
 from rrlog.sink import SIM_TIME
 
-WHEELS = ("fl", "fr", "rl", "rr")
 
 
 def _plot(name: str, *contents: str) -> rrb.TimeSeriesView:

@@ -117,7 +117,7 @@ def suspension_force(x, p, i):
         f += p[L.P_KSTOP + i] * (z - cb)
     elif z < -cr:
         f += p[L.P_KSTOP + i] * (z + cr)
-    other = i + 1 if i % 2 == 0 else i - 1
+    other = i + 1 if i % 2 == 0 else i - 1            # the same axle's other wheel (common.wheels order)
     f += p[L.P_KARB + i] * (z - x[L.ZK + other])
     return f
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from common.units import G
+from common.wheels import is_front, side
 
 from . import actuators
 from . import layout as L
@@ -29,12 +30,11 @@ def pack_vehicle(veh: Vehicle) -> np.ndarray:
     axles: tuple[Axle, ...] = (s.front, s.front, s.rear, s.rear)
     tyres = (veh.front_tyre, veh.front_tyre, veh.rear_tyre, veh.rear_tyre)
     for i, (ax, ty) in enumerate(zip(axles, tyres)):
-        front = i < 2
-        side = 1.0 if i % 2 == 0 else -1.0
+        front = is_front(i)
         sign = -1.0 if front else 1.0         # understeer sign of roll and compliance steer
         p[L.P_MK + i] = ax.unsprung_mass_kg
         p[L.P_AX + i] = a_s if front else -b_s
-        p[L.P_AY + i] = side * ax.track_m / 2
+        p[L.P_AY + i] = side(i) * ax.track_m / 2
         p[L.P_AZ + i] = d.wheel_centre_heights_m[i] - d.sprung_cg_height_m
         p[L.P_PRELOAD + i] = d.static_wheel_loads_n[i] - ax.unsprung_mass_kg * G
         p[L.P_KS + i] = ax.spring_rate_npm

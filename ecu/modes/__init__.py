@@ -21,21 +21,23 @@ CLASSES: tuple[type[Mode], ...] = (NoControl, AfsAlone, EspAlone, Parallel, Inte
 STATUS_SIGNAL = ("ECU_Status", "EcuMode")
 
 
-def _check_against_dbc() -> dict[str, int]:
-    table = value_table(*STATUS_SIGNAL)
+def check_against_dbc(classes=CLASSES, db=None) -> dict[str, int]:
+    """Each mode's number from the DBC's value table; an error unless the table names exactly these modes and
+    the signal's range carries every number."""
+    table = value_table(*STATUS_SIGNAL, db=db)
     index = {name: value for value, name in table.items()}
-    names = {cls.name for cls in CLASSES}
+    names = {cls.name for cls in classes}
     where = "dbc/chassis.dbc: " + ".".join(STATUS_SIGNAL)
     if set(index) != names:
         raise ImportError(f"{where}: its value table names {sorted(index)}, the ECU's modes are {sorted(names)}")
-    lo, hi = signal_limits(*STATUS_SIGNAL)
+    lo, hi = signal_limits(*STATUS_SIGNAL, db=db)
     outside = sorted(n for n, v in index.items() if not lo <= v <= hi)
     if outside:
         raise ImportError(f"{where}: the range [{lo:g}|{hi:g}] cannot carry mode(s) {', '.join(outside)}")
     return index
 
 
-INDEX = _check_against_dbc()
+INDEX = check_against_dbc()
 MODES = tuple(sorted(INDEX, key=INDEX.get))          # in the DBC's order
 _BY_NAME = {cls.name: cls for cls in CLASSES}
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from common.wheels import is_front
+
 from .. import layout as L
 from ..jit import njit
 
@@ -14,7 +16,7 @@ COMMANDS = (("ECU_AfsCmd.AfsAngleReq", "afs_request", 0.0),)
 def pack(p, vehicle) -> None:
     st = vehicle.spec.steering
     for i in range(4):
-        p[L.P_AFS_WHEEL + i] = 1.0 if i < 2 else 0.0
+        p[L.P_AFS_WHEEL + i] = 1.0 if is_front(i) else 0.0     # superimposed on the steering column
     p[L.P_AFS_MAX] = math.radians(st.afs_max_deg)
     p[L.P_AFS_RATE] = math.radians(st.afs_rate_dps)
     p[L.P_AFS_TAU] = st.afs_time_constant_s

@@ -4,11 +4,12 @@ against the wheel's spin as dry friction."""
 from __future__ import annotations
 
 from common.units import PA_PER_BAR, bar_to_pa
+from common.wheels import WHEELS
 
 from .. import layout as L
 from ..jit import njit
 
-COMMANDS = tuple((f"ECU_BrakeCmd.PressReq_{w.upper()}", f"brake_request_{w}", 0.0) for w in ("fl", "fr", "rl", "rr"))
+COMMANDS = tuple((f"ECU_BrakeCmd.PressReq_{w.upper()}", f"brake_request_{w}", 0.0) for w in WHEELS)
 
 
 def pack(p, vehicle) -> None:
