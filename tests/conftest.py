@@ -5,19 +5,29 @@ host that has it, such tests run directly (one at a time across xdist
 workers, since they share vcan0). Elsewhere they are skipped here and
 tests/test_vcan_vm.py runs every one of them, from any test file, in a
 single boot of the vcan VM (tools/vcan-vm).
+
+Layout: the tests of each package live in tests/<package>/ (dbc, node, plant_sim, ecu, hil, rrlog, typedtoml);
+the shared helpers (hil_support, config_support) stay here, in tests/, which this file puts on sys.path so that
+every subfolder imports them. The subfolders have no __init__.py (one named like a source package would shadow
+it), so pytest imports each test file by its basename: keep basenames unique across the tree.
 """
 
 from __future__ import annotations
 
 import fcntl
 import socket
+import sys
 import tempfile
 import zlib
 from pathlib import Path
 
 import pytest
 
-from node.transport import vcan_ready
+TESTS = Path(__file__).resolve().parent
+if str(TESTS) not in sys.path:
+    sys.path.insert(0, str(TESTS))                  # hil_support, config_support: from every subfolder
+
+from node.transport import vcan_ready  # noqa: E402
 
 VCAN_OK, VCAN_WHY = vcan_ready()
 
