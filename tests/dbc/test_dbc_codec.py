@@ -17,6 +17,7 @@ from dbc.codec import (
     load_database,
 )
 from dbc.e2e import P02Status, crc8_h2f, parse_data_id_list, protect
+from dbc.filters import rx_filters
 
 # The message list of the network specification, written out independently.
 EXPECTED = {
@@ -398,3 +399,31 @@ def test_speed_per_frame():
     assert parser.health()["ESC_WheelSpeeds.accepted"] == n
     # generous bound: a 10 ms cycle must not be eaten by the codec
     assert (t1 - t0) / n < 100e-6 and (t2 - t1) / n < 100e-6
+
+
+# --- what each node receives, and the time frame read ahead of the parser ------
+
+def test_rx_filters_are_what_the_dbc_says_each_node_receives():
+    ids = {node: {f["can_id"] for f in rx_filters(node)} for node in ("ECU", "PLANT")}
+    assert ids["ECU"] == {0x0A0, 0x0A1, 0x0A2, 0x0A3}
+    assert ids["PLANT"] == {0x120, 0x121, 0x130}
+    assert all(f["can_mask"] == 0x7FF and not f["extended"] for f in rx_filters("ECU"))
+
+
+def test_time_frame_is_read_before_the_parser_and_a_bad_one_is_refused():
+    parser = Parser("ECU")                      # the ECU peeks at the time frame before it feeds the cycle's frames
+    _, data = Packer("PLANT").encode("PLANT_SimTime", {"SimTime": 1.23, "SimRunning": 1})
+    v = parser.peek("PLANT_SimTime", data)
+    assert (v["SimTime"], v["SimRunning"]) == (1.23, 1)
+    assert parser.health()["PLANT_SimTime.received"] == 0 and parser.counter("PLANT_SimTime") is None
+    bad = bytes([data[0] ^ 0xFF]) + data[1:]
+    assert parser.peek("PLANT_SimTime", bad) is None
+    assert parser.peek("PLANT_SimTime", data[:-1]) is None
+
+
+def test_lockstep_time_decodes_to_the_in_process_float():
+    parser, packer = Parser("ECU"), Packer("PLANT")
+    for k in (0, 10, 30, 70, 1230, 4000, 65530):
+        t = k * 0.001                           # the plant's run.t
+        _, data = packer.encode("PLANT_SimTime", {"SimTime": t, "SimRunning": 1})
+        assert parser.peek("PLANT_SimTime", data)["SimTime"] == t

@@ -107,3 +107,15 @@ def test_ecu_process_counts_bus_faults_stops_control_and_resumes(udp_spec, tmp_p
     assert np.all(r["fault_timeout"][after] == 0) and np.any(command[after] > 0)        # resumed
     assert np.any(r["fault_e2e"][(t > CRC_AT - 0.001) & (t < CRC_AT + 0.03)] == 1)
     assert math.isclose(t[-1], END_AT, abs_tol=0.05)
+
+
+def test_sample_is_complete_when_every_sensor_and_the_time_frame_are_new():
+    from ecu.process import Sample
+    s = Sample()
+    assert not s.complete("ESC_WheelSpeeds", False) and not s.complete("ESC_Dynamics", False)
+    assert s.complete("ESC_Driver", False)                        # no time frame seen yet: a real vehicle
+    assert not s.complete("PLANT_SimTime", True)
+    for name in ("ESC_WheelSpeeds", "ESC_Dynamics", "ESC_Driver"):
+        assert not s.complete(name, True)
+    assert s.complete("PLANT_SimTime", True)                      # the time frame closes the plant's cycle
+    assert not s.complete(None, True)

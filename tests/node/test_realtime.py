@@ -1,5 +1,5 @@
-"""The pieces under the two processes: rate keeping and its overrun policies, receive filters, the reader queue,
-the ECU's sample and time-frame logic, the plant's journal, fault-injection specs."""
+"""The node runtime under the two processes: rate keeping and its overrun policies, the real-time setup, kernel
+receive stamps, and a node's bus with its receive filters and reader queue."""
 from __future__ import annotations
 
 import gc
@@ -10,7 +10,7 @@ import can
 import numpy as np
 import pytest
 
-from dbc.codec import Packer, Parser
+from dbc.codec import Packer
 from dbc.filters import rx_filters
 from node.realtime import RateKeeper, arrival_time, realtime_release, realtime_setup, stats
 from node.rx_queue import RxQueue
@@ -128,13 +128,6 @@ def test_arrival_time_uses_kernel_stamps_when_they_are_on_the_epoch_clock():
     assert arrival_time(None, 10.5, offset) == 10.5
 
 
-def test_rx_filters_are_what_the_dbc_says_each_node_receives():
-    ids = {node: {f["can_id"] for f in rx_filters(node)} for node in ("ECU", "PLANT")}
-    assert ids["ECU"] == {0x0A0, 0x0A1, 0x0A2, 0x0A3}
-    assert ids["PLANT"] == {0x120, 0x121, 0x130}
-    assert all(f["can_mask"] == 0x7FF and not f["extended"] for f in rx_filters("ECU"))
-
-
 def test_a_node_bus_drops_its_own_and_foreign_frames(udp_spec):
     ecu_bus, _ = open_bus(udp_spec, node="ecu", can_filters=rx_filters("ECU"))
     tx, _ = open_bus(udp_spec, node="plant")
@@ -154,77 +147,3 @@ def test_a_node_bus_drops_its_own_and_foreign_frames(udp_spec):
         rx.close()
         ecu_bus.shutdown()
         tx.shutdown()
-
-
-def test_sample_is_complete_when_every_sensor_and_the_time_frame_are_new():
-    from ecu.process import Sample
-    s = Sample()
-    assert not s.complete("ESC_WheelSpeeds", False) and not s.complete("ESC_Dynamics", False)
-    assert s.complete("ESC_Driver", False)                        # no time frame seen yet: a real vehicle
-    assert not s.complete("PLANT_SimTime", True)
-    for name in ("ESC_WheelSpeeds", "ESC_Dynamics", "ESC_Driver"):
-        assert not s.complete(name, True)
-    assert s.complete("PLANT_SimTime", True)                      # the time frame closes the plant's cycle
-    assert not s.complete(None, True)
-
-
-def test_time_frame_is_read_before_the_parser_and_a_bad_one_is_refused():
-    parser = Parser("ECU")                      # the ECU peeks at the time frame before it feeds the cycle's frames
-    _, data = Packer("PLANT").encode("PLANT_SimTime", {"SimTime": 1.23, "SimRunning": 1})
-    v = parser.peek("PLANT_SimTime", data)
-    assert (v["SimTime"], v["SimRunning"]) == (1.23, 1)
-    assert parser.health()["PLANT_SimTime.received"] == 0 and parser.counter("PLANT_SimTime") is None
-    bad = bytes([data[0] ^ 0xFF]) + data[1:]
-    assert parser.peek("PLANT_SimTime", bad) is None
-    assert parser.peek("PLANT_SimTime", data[:-1]) is None
-
-
-def test_lockstep_time_decodes_to_the_in_process_float():
-    parser, packer = Parser("ECU"), Packer("PLANT")
-    for k in (0, 10, 30, 70, 1230, 4000, 65530):
-        t = k * 0.001                           # the plant's run.t
-        _, data = packer.encode("PLANT_SimTime", {"SimTime": t, "SimRunning": 1})
-        assert parser.peek("PLANT_SimTime", data)["SimTime"] == t
-
-
-def test_journal_round_trip_and_a_torn_last_row(tmp_path):
-    from plant_sim.journal import Journal, filled_rows, read_journal
-    from plant_sim.params import load_vehicle
-    from plant_sim.scenario import load_scenario
-    from plant_sim.simulate import Run
-    run = Run(load_scenario("straight", {"duration_s": 0.2}), load_vehicle("sedan"))
-    j = Journal(tmp_path / "r.f64", run.rec.dt)
-    for _ in range(12):
-        run.advance(10)
-        j.sync(run)
-    j.close()
-    rec = read_journal(tmp_path / "r.f64")
-    n = filled_rows(run)
-    assert n == 12 and rec.t.size == n and rec.dt == run.rec.dt
-    for a, b in ((rec.t, run.rec.t), (rec.x, run.rec.x), (rec.y, run.rec.y), (rec.u, run.rec.u)):
-        assert np.array_equal(a, b[:n]) and a.flags.c_contiguous
-    with open(tmp_path / "r.f64", "ab") as f:
-        f.write(b"\0" * 100)                    # a row cut by a kill
-    assert read_journal(tmp_path / "r.f64").t.size == n
-
-
-def test_fault_injection_specs():
-    from hil.faults import parse_injection
-    inj = parse_injection("kill:ecu@1.5")
-    assert (inj.action, inj.target, inj.at_s) == ("kill", "ecu", 1.5) and str(inj) == "kill:ecu@1.5"
-    for bad in ("kill:ecu", "boom:ecu@1", "kill:hil@1", "restart:plant@1", "kill:ecu@-1", "kill:ecu@x"):
-        with pytest.raises(ValueError):
-            parse_injection(bad)
-
-
-def test_bus_log_channel_names():
-    from hil.bus_logger import log_channel
-    assert log_channel("hil: socketcan vcan0 (auto: vcan0 is up)") == "vcan0"
-    assert log_channel("hil: udp_loopback 239.1.2.3:4000 (spec 'udp:239.1.2.3:4000')") == "udploopback0"
-
-
-def test_sets_split_between_plant_and_ecu():
-    from hil.bus_run import split_sets
-    assert split_sets(["duration_s=2", "ecu.esp.k_yaw_nmps=1", "vehicle.body.mass_kg=1600"]) == (
-        ["duration_s=2", "vehicle.body.mass_kg=1600"], ["esp.k_yaw_nmps=1"])
-
