@@ -9,7 +9,10 @@ single boot of the vcan VM (tools/vcan-vm).
 Layout: the tests of each package live in tests/<package>/ (dbc, node, plant_sim, ecu, hil, rrlog, typedtoml);
 the shared helpers (hil_support, config_support) stay here, in tests/, which this file puts on sys.path so that
 every subfolder imports them. The subfolders have no __init__.py (one named like a source package would shadow
-it), so pytest imports each test file by its basename: keep basenames unique across the tree.
+it), so pytest imports each test file by its basename: keep basenames unique across the tree. With tests/ on
+sys.path, tests/node/ and the like would be found as namespace packages when the repository root is not on
+sys.path (plain `pytest` rather than `python -m pytest`), so the root goes on it too: a regular package anywhere
+on sys.path wins over a namespace directory.
 """
 
 from __future__ import annotations
@@ -24,8 +27,9 @@ from pathlib import Path
 import pytest
 
 TESTS = Path(__file__).resolve().parent
-if str(TESTS) not in sys.path:
-    sys.path.insert(0, str(TESTS))                  # hil_support, config_support: from every subfolder
+for _path in (TESTS, TESTS.parent):                 # the helpers from every subfolder; the source packages
+    if str(_path) not in sys.path:
+        sys.path.insert(0, str(_path))
 
 from node.transport import vcan_ready  # noqa: E402
 
