@@ -17,6 +17,7 @@ def edited(src: Path, tmp_path: Path, old: str, new: str, name: str | None = Non
 
 def raises(fn, path: Path, key: str, words: str):
     """fn(path) raises a ConfigError naming the file, the key and the problem."""
+    assert key and words, "name the key and the words of the problem the message must hold"
     with pytest.raises(ConfigError) as e:
         fn(path)
     msg = str(e.value)

@@ -27,12 +27,19 @@ def crc15_by_division(bits: list[int]) -> int:
     return value
 
 
+def davis(n: int, extended: bool = False) -> int:
+    """Davis et al. 2007: 47 + 8n + floor((34 + 8n - 1) / 4) bits, extended 67 + 8n + floor((54 + 8n - 1) / 4)."""
+    fixed, stuffed = (67, 54) if extended else (47, 34)
+    return fixed + 8 * n + (stuffed + 8 * n - 1) // 4
+
+
 def test_worst_case_formula():
-    # Davis et al. 2007: 47 + 8n + floor((34 + 8n - 1) / 4), extended 67 / 54
-    assert frame_bits_worst_case(8) == 47 + 64 + 24 == 135
-    assert frame_bits_worst_case(0) == 47 + 8 == 55
-    assert frame_bits_worst_case(8, extended=True) == 67 + 64 + 29 == 160
-    assert frame_bits_worst_case(0, extended=True) == 67 + 13 == 80
+    for n in range(9):
+        assert frame_bits_worst_case(n) == davis(n), n
+        assert frame_bits_worst_case(n, extended=True) == davis(n, extended=True), n
+    # the usual figures: 135 bits for 8 data bytes, 160 extended; 55 and 80 for none
+    assert (frame_bits_worst_case(8), frame_bits_worst_case(0)) == (135, 55)
+    assert (frame_bits_worst_case(8, extended=True), frame_bits_worst_case(0, extended=True)) == (160, 80)
 
 
 def test_crc15_check_value():
@@ -101,10 +108,10 @@ def test_dbc_bus_load_by_hand():
     # 7 messages, all DLC 8 (135 bits worst case): six every 10 ms, ECU_Status every 20 ms
     expected = (6 * 135 / 0.010 + 1 * 135 / 0.020) / 500_000
     load = dbc_bus_load(db)
+    assert load["total"] < 0.40                      # the design limit, reported before the exact figure
     assert load["bitrate"] == 500_000
     assert len(load["messages"]) == 7
     assert load["total"] == pytest.approx(expected)  # 17.55 %
-    assert load["total"] < 0.40
     assert load["messages"]["ECU_Status"]["load"] == pytest.approx(135 / 0.020 / 500_000)
     assert dbc_bus_load(db, bitrate=250_000)["total"] == pytest.approx(2 * expected)
 

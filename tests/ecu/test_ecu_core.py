@@ -63,11 +63,14 @@ def test_afs_countersteers_an_oversteer(vm):
 
 def test_integrated_never_commands_opposing_moments(vm):
     core = EcuCore("integrated", vm, load_tuning())
+    together = 0
     for k in range(200):
         r = 0.6 * math.sin(2 * math.pi * 0.8 * k * core.dt)
         out = core.step(inputs(k * core.dt, r, 40.0 * math.sin(2 * math.pi * 0.6 * k * core.dt), counter=k % 16))
         afs_moment, brake_moment = out.log["moment_afs_nm"], out.log["yaw_moment_nm"]
         assert afs_moment * brake_moment >= 0.0
+        together += afs_moment != 0.0 and brake_moment != 0.0
+    assert together > 50                # both act at once often enough for the sign check to mean something
 
 
 def test_none_commands_nothing_but_estimates(vm):
@@ -112,7 +115,8 @@ def test_core_is_deterministic(vm):
 
 def test_bad_tuning_file_names_file_and_key(tmp_path):
     src = TUNING_DIR / "default.toml"
-    raises(load_tuning, edited(src, tmp_path, "period_s = 0.01", "period_s = -0.01"), "period_s", "")
+    raises(load_tuning, edited(src, tmp_path, "period_s = 0.01", "period_s = -0.01"), "period_s",
+           "must be greater than 0.0005, got -0.01")
     raises(load_tuning, edited(src, tmp_path, "k_yaw_nmps = 30000.0", 'k_yaw_nmps = "fast"'), "esp.k_yaw_nmps",
            "expected a number")
 

@@ -59,8 +59,9 @@ def test_codec_exchange_is_clean():
 def test_a_run_cut_short_keeps_its_general_kpis_and_says_why_the_standard_is_missing(duration_s, yaw_error):
     rep = run_one(resolve("fmvss126_swd", "sedan", "integrated", sets={"duration_s": duration_s})).report
     k = rep["kpi"]
-    assert 40.0 < k["final_speed_kmh"] <= 80.5 and k["peak_sideslip_deg"] >= 0.0
+    assert 40.0 < k["final_speed_kmh"] <= 80.5
     assert (k["yaw_rate_rms_error_dps"] is not None) == yaw_error      # steering starts at 1.0 s
+    assert (k["peak_sideslip_deg"] > 0.5) == yaw_error                 # no sideslip before it
     assert rep["fmvss126"] is None and "COS + 1.75 s" in rep["fmvss126_error"]
     json.dumps(rep)                                                    # still a valid report.json
 

@@ -68,9 +68,11 @@ def test_not_toml(tmp_path):
 
 def test_every_builtin_file_loads():
     from typedtoml import builtin_names
-    for name in builtin_names(VEHICLE_DIR):
+    vehicles, scenarios = builtin_names(VEHICLE_DIR), builtin_names(SCENARIO_DIR)
+    assert {"sedan", "suv"} <= set(vehicles) and {"fmvss126_swd", "iso3888_2", "iso7401_step"} <= set(scenarios)
+    for name in vehicles:
         load_vehicle(name)
-    for name in builtin_names(SCENARIO_DIR):
+    for name in scenarios:
         load_scenario(name)
 
 

@@ -169,9 +169,12 @@ def test_halving_the_step_converges(name, amplitude):
 
 def test_lifted_wheel_carries_no_force():
     c, _ = run("fmvss126_swd", "suv", {"steering.amplitude_deg": 270.0})
+    lifts = 0
     for w in L.WHEELS:
         lifted = c[f"fz_{w}_n"] <= 0.0
+        lifts += int(lifted.sum())
         assert np.all(c[f"fx_{w}_n"][lifted] == 0.0) and np.all(c[f"fy_{w}_n"][lifted] == 0.0)
+    assert lifts > 0, "no wheel lifted: the run no longer tests a lifted wheel"
 
 
 def test_split_mu_braking_pulls_to_the_high_friction_side():
