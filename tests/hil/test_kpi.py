@@ -1,0 +1,383 @@
+"""The KPI functions on hand-built signals, each against what theory or the standard's definition gives:
+yaw-rate errors against eq. 15's reference, brake energy of a constant torque, FMVSS 126 BOS/COS from the
+handwheel's definition, its yaw-rate ratios and lateral displacement, ISO 7401 response times of first- and
+second-order step responses, ISO 3888-2 on the course, and A from a linear a_y(handwheel) line."""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from ecu.calibration import Reference, VehicleModel
+from hil.kpi import find_a, fmvss126, general, iso3888_2, iso7401, swd_times
+from plant_sim import course
+from plant_sim.params import load_vehicle
+from plant_sim.scenario import load_scenario
+
+G = 9.81
+WHEELS = ("fl", "fr", "rl", "rr")
+M, IZ, LF, LR, CF, CR = 1500.0, 2500.0, 1.2, 1.6, 100e3, 120e3       # axle cornering stiffnesses, N/rad
+L_WB = LF + LR
+K_US = M * (LR * CR - LF * CF) / (L_WB * CF * CR)                      # REFERENCE: s^2/m, > 0 understeer
+RATIO = 16.0
+VM = VehicleModel(name="hand", mass_kg=M, yaw_inertia_kgm2=IZ, lf_m=LF, lr_m=LR, cornering_stiffness_front_npr=CF,
+                  cornering_stiffness_rear_npr=CR, understeer_gradient_s2pm=K_US, steering_ratio=RATIO,
+                  track_front_m=1.6, track_rear_m=1.6, wheel_radius_m=0.32, brake_gain_front_nmpbar=30.0,
+                  brake_gain_rear_nmpbar=20.0, max_brake_pressure_bar=180.0, afs_max_deg=4.0, afs_rate_dps=30.0,
+                  roll_gradient_radpmps2=0.0)
+
+
+def columns(t: np.ndarray, **given: np.ndarray) -> dict:
+    """A truth column dict: the given columns, every other one the general KPIs read at zero (speed 20 m/s)."""
+    c = {name: np.zeros_like(t) for name in ("yaw_rate_radps", "handwheel_rad", "sideslip_rad", "afs_angle_rad",
+                                              "ay_mps2", "roll_rad", "yaw_rad", "x_m", "y_m")}
+    c["speed_mps"] = np.full_like(t, 20.0)
+    for w in WHEELS:
+        for what in ("brake_pressure_{}_pa", "brake_torque_{}_nm", "omega_{}_radps", "brake_request_{}_pa"):
+            c[what.format(w)] = np.zeros_like(t)
+    c["time_s"] = t
+    c.update(given)
+    return c
+
+
+def reference(handwheel_rad: np.ndarray, v: np.ndarray, ref: Reference) -> np.ndarray:
+    """REFERENCE: r_ss = v delta / (L + K_us v^2), bounded by |r_d| <= f mu g / v."""
+    delta = handwheel_rad / RATIO
+    r = v * delta / (L_WB + K_US * v ** 2)
+    bound = ref.yaw_bound_factor * ref.friction * G / v
+    return np.clip(r, -bound, bound)
+
+
+# --- general ------------------------------------------------------------------------------------------------
+
+@pytest.fixture
+def steered():
+    """A 0.5 Hz, 90 deg handwheel sine from 1 s at a speed falling from 25 to 15 m/s: its peaks hit the friction
+    bound (delta = 5.6 deg gives 0.5 rad/s, the bound 0.85 g / v is 0.33 to 0.56 rad/s)."""
+    t = np.round(np.arange(0.0, 6.0, 0.01), 10)
+    hw = np.where(t >= 1.0, math.radians(90.0) * np.sin(2 * math.pi * 0.5 * (t - 1.0)), 0.0)
+    v = 25.0 - 10.0 * t / t[-1]
+    return t, hw, v
+
+
+def test_yaw_rate_equal_to_the_reference_gives_zero_error(steered):
+    t, hw, v = steered
+    ref = Reference()
+    r = reference(hw, v, ref)
+    assert np.any(np.abs(r) == ref.yaw_bound_factor * G / v)                 # the bound is exercised
+    k = general(columns(t, handwheel_rad=hw, speed_mps=v, yaw_rate_radps=r), VM, ref, start_s=1.0)
+    assert k["yaw_rate_rms_error_dps"] == pytest.approx(0.0, abs=1e-9)
+    assert k["yaw_rate_max_error_dps"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_constant_offset_is_the_rms_and_the_max_error(steered):
+    t, hw, v = steered
+    ref = Reference(friction=0.8)
+    r = reference(hw, v, ref) + 0.02
+    r[t < 1.0] += 5.0                                                       # before the steering: not counted
+    k = general(columns(t, handwheel_rad=hw, speed_mps=v, yaw_rate_radps=r), VM, ref, start_s=1.0)
+    assert k["yaw_rate_rms_error_dps"] == pytest.approx(math.degrees(0.02), rel=1e-9)
+    assert k["yaw_rate_max_error_dps"] == pytest.approx(math.degrees(0.02), rel=1e-9)
+
+
+def test_a_sine_error_has_rms_amplitude_over_root_two():
+    t = np.round(np.arange(0.0, 5.0, 0.001), 10)                             # straight: the reference is zero
+    e = 0.05 * np.sin(2 * math.pi * 2.0 * t)
+    k = general(columns(t, yaw_rate_radps=e), VM, Reference(), start_s=1.0)  # 1 s to 5 s: eight whole periods
+    assert k["yaw_rate_rms_error_dps"] == pytest.approx(math.degrees(0.05 / math.sqrt(2)), rel=1e-3)
+    assert k["yaw_rate_max_error_dps"] == pytest.approx(math.degrees(0.05), rel=1e-4)
+
+
+def test_brake_energy_of_a_constant_torque_at_constant_speed():
+    t = np.round(np.arange(0.0, 5.0, 0.001), 10)
+    on = (t >= 1.0) & (t < 3.0)                                             # 2 s of braking
+    omega = np.full_like(t, 20.0 / 0.32)                                    # 20 m/s on a 0.32 m wheel
+    torque = np.where(on, 800.0, 0.0)
+    given = {f"omega_{w}_radps": omega for w in WHEELS}
+    given["brake_torque_rl_nm"] = -torque                                   # the sign of the torque does not matter
+    k = general(columns(t, **given), VM, Reference(), start_s=1.0)
+    assert k["brake_energy_kj"] == pytest.approx(800.0 * 20.0 / 0.32 * 2.0 / 1e3, rel=1e-9)     # 100 kJ
+
+
+def test_peaks_speeds_and_the_spin_flag():
+    t = np.round(np.arange(0.0, 4.0, 0.01), 10)
+    bump = np.exp(-((t - 2.0) / 0.3) ** 2)
+    c = columns(t, sideslip_rad=-math.radians(12.0) * bump, speed_mps=22.0 - 2.5 * t, ay_mps2=-7.5 * bump,
+                roll_rad=math.radians(4.0) * bump, afs_angle_rad=np.where(t >= 1.0, -0.01, 0.3),
+                brake_pressure_fr_pa=80e5 * bump, brake_request_fr_pa=60e5 * bump)
+    k = general(c, VM, Reference(), start_s=1.0)
+    assert k["peak_sideslip_deg"] == pytest.approx(12.0)
+    assert k["speed_loss_kmh"] == pytest.approx(2.5 * t[-1] * 3.6)
+    assert k["final_speed_kmh"] == pytest.approx((22.0 - 2.5 * t[-1]) * 3.6)
+    assert k["peak_lat_accel_mps2"] == pytest.approx(7.5) and k["peak_roll_deg"] == pytest.approx(4.0)
+    assert k["peak_brake_pressure_bar"] == pytest.approx(80.0) and k["peak_esp_request_bar"] == pytest.approx(60.0)
+    assert k["peak_afs_deg"] == pytest.approx(math.degrees(0.01))           # from the start of the steering on
+    assert k["rms_afs_deg"] == pytest.approx(math.degrees(0.01))
+    assert k["spun"] is False
+    assert general(replace_column(c, "sideslip_rad", math.radians(31.0) * bump), VM, Reference(), 1.0)["spun"]
+
+
+def replace_column(c: dict, name: str, value: np.ndarray) -> dict:
+    return {**c, name: value}
+
+
+def test_a_run_that_ends_before_the_steering_has_no_yaw_error():
+    t = np.round(np.arange(0.0, 0.9, 0.01), 10)
+    k = general(columns(t, yaw_rate_radps=np.full_like(t, 0.1)), VM, Reference(), start_s=1.0)
+    assert k["yaw_rate_rms_error_dps"] is None and k["yaw_rate_max_error_dps"] is None
+    assert k["peak_afs_deg"] == 0.0 and k["rms_afs_deg"] == 0.0
+
+
+# --- FMVSS 126 ----------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def swd():
+    return load_scenario("fmvss126_swd")
+
+
+def handwheel_swd(t: np.ndarray, amplitude_deg: float, t0: float, f: float, dwell: float) -> np.ndarray:
+    """The standard's sine with dwell: a sine of frequency f from t0, held at its second peak for the dwell, then
+    the last quarter of the sine back to zero."""
+    hold_from = t0 + 0.75 / f
+    phase_t = np.where(t < hold_from, t - t0, np.where(t < hold_from + dwell, 0.75 / f, t - t0 - dwell))
+    hw = amplitude_deg * np.sin(2 * math.pi * f * phase_t)
+    return np.where((t < t0) | (t > t0 + 1.0 / f + dwell), 0.0, hw)
+
+
+@pytest.mark.parametrize("amplitude_deg", [180.0, 30.0, -120.0])
+def test_bos_and_cos_from_the_handwheel_trace(swd, amplitude_deg):
+    s = swd.steering
+    t = np.arange(0.0, 5.0, 1e-5)
+    hw = handwheel_swd(t, amplitude_deg, s.start_s, s.frequency_hz, s.dwell_s) * math.copysign(1, amplitude_deg)
+    bos_trace = t[np.argmax(hw >= 5.0)]                                     # the handwheel reaches 5 deg
+    cos_trace = t[np.flatnonzero(hw < 0.0)[-1]]                             # back to zero after the dwell
+    bos, cos = swd_times(swd, math.radians(amplitude_deg))
+    assert bos == pytest.approx(bos_trace, abs=2e-5)
+    assert cos == pytest.approx(cos_trace, abs=2e-5)
+    assert cos == pytest.approx(s.start_s + 1.0 / s.frequency_hz + s.dwell_s)
+
+
+def swd_run(swd, dwell_direction_yaw, amplitude_deg: float, dt: float = 0.005, heading: float = 0.0,
+            slip_angle: float = 0.0, speed: float = 22.0) -> dict:
+    """A hand-built sine-with-dwell record: the yaw rate given in the dwell's direction, the CG on a straight line
+    at `slip_angle` from the initial heading (left positive)."""
+    t = np.round(np.arange(0.0, 6.5, dt), 10)
+    sign = -1.0 if amplitude_deg >= 0 else 1.0                              # the dwell is opposite the first steer
+    course_angle = heading + slip_angle
+    return columns(t, yaw_rate_radps=sign * dwell_direction_yaw(t),
+                   yaw_rad=np.full_like(t, heading), x_m=speed * t * math.cos(course_angle),
+                   y_m=speed * t * math.sin(course_angle), speed_mps=np.full_like(t, speed))
+
+
+def sech(x):
+    return 1.0 / np.cosh(x)
+
+
+@pytest.mark.parametrize("amplitude_deg", [180.0, -180.0])
+@pytest.mark.parametrize("ratio_at_1s", [0.25, 0.45])
+def test_yaw_rate_ratios_of_a_hand_built_trace(swd, amplitude_deg, ratio_at_1s):
+    """The first lobe (against the dwell) is ignored; the peak is the dwell-direction peak after the reversal;
+    the ratios are the yaw rate at COS + 1.00 s and + 1.75 s over it."""
+    s = swd.steering
+    bos, cos = swd_times(swd, math.radians(amplitude_deg))
+    reversal = s.start_s + 0.5 / s.frequency_hz
+    tp, peak = 2.3, 0.6                                                     # rad/s, between the reversal and COS
+    width = (cos + 1.0 - tp) / math.acosh(1.0 / ratio_at_1s)
+
+    def yaw(t):
+        return peak * sech((t - tp) / width) - 0.5 * sech((t - 1.36) / 0.15)
+
+    fine = np.linspace(reversal, cos, 200001)
+    want_peak = float(np.max(yaw(fine)))
+    want_1, want_175 = float(yaw(cos + 1.0)) / want_peak, float(yaw(cos + 1.75)) / want_peak
+    got = fmvss126(swd_run(swd, yaw, amplitude_deg), swd, math.radians(amplitude_deg), a_deg=None)
+    assert got["peak_yaw_rate_dps"] == pytest.approx(math.degrees(want_peak), rel=1e-3)
+    assert got["yaw_ratio_cos_1_00"] == pytest.approx(want_1, abs=1e-3)
+    assert got["yaw_ratio_cos_1_75"] == pytest.approx(want_175, abs=1e-3)
+    stable = want_1 <= 0.35 and want_175 <= 0.20
+    assert min(abs(want_1 - 0.35), abs(want_175 - 0.20)) > 0.02            # clearly on one side
+    assert got["stable"] is stable and stable is (ratio_at_1s < 0.35)
+    assert (got["bos_s"], got["cos_s"]) == (bos, cos)
+    assert got["lateral_required"] is False and got["responsive"] is True and got["pass"] is stable
+
+
+def settled_yaw(t):
+    """A yaw trace that is stable by any measure: the dwell-direction peak at 2.3 s, gone by COS + 1 s."""
+    return 0.5 * np.exp(-((t - 2.3) / 0.3) ** 2)
+
+
+@pytest.mark.parametrize("amplitude_deg, heading", [(150.0, 0.0), (150.0, 0.7), (-150.0, 0.7), (-150.0, -2.0)])
+def test_lateral_displacement_of_a_straight_line(swd, amplitude_deg, heading):
+    """The CG on a straight line at an angle to the initial heading: BOS + 1.07 s later it is v 1.07 sin(angle)
+    to the side, counted positive towards the first steer."""
+    speed, lateral = 22.0, 2.0
+    slip = math.asin(lateral / (speed * 1.07)) * math.copysign(1.0, amplitude_deg)    # towards the first steer
+    c = swd_run(swd, settled_yaw, amplitude_deg, dt=0.001, heading=heading, slip_angle=slip, speed=speed)
+    got = fmvss126(c, swd, math.radians(amplitude_deg), a_deg=30.0)         # 150 deg = 5 A: displacement required
+    assert got["lateral_displacement_m"] == pytest.approx(lateral, rel=1e-6)
+    assert got["lateral_required"] and got["stable"] and got["responsive"] and got["pass"]
+    away = swd_run(swd, settled_yaw, amplitude_deg, dt=0.001, heading=heading, slip_angle=-slip, speed=speed)
+    assert fmvss126(away, swd, math.radians(amplitude_deg), 30.0)["lateral_displacement_m"] == pytest.approx(
+        -lateral, rel=1e-6)
+
+
+def test_lateral_displacement_is_required_from_five_a_only(swd):
+    straight = swd_run(swd, settled_yaw, 150.0)                              # no lateral displacement at all
+    got = fmvss126(straight, swd, math.radians(150.0), a_deg=30.0)
+    assert got["lateral_displacement_m"] == pytest.approx(0.0, abs=1e-9)
+    assert got["lateral_required"] and got["stable"] and not got["responsive"] and not got["pass"]
+    below = fmvss126(swd_run(swd, settled_yaw, 149.0), swd, math.radians(149.0), a_deg=30.0)
+    assert not below["lateral_required"] and below["responsive"] and below["pass"]
+    assert not fmvss126(straight, swd, math.radians(150.0), a_deg=None)["lateral_required"]
+
+
+def test_a_run_shorter_than_cos_plus_1_75_is_refused(swd):
+    c = swd_run(swd, settled_yaw, 180.0)
+    short = {k: v[c["time_s"] < 4.6] for k, v in c.items()}                  # COS + 1.75 s = 4.68 s
+    with pytest.raises(ValueError, match=r"COS \+ 1.75 s = 4.68 s"):
+        fmvss126(short, swd, math.radians(180.0), None)
+
+
+# --- ISO 7401 -----------------------------------------------------------------------------------------------
+
+def step_record(response, final_deg: float = 40.0, t_steer: float = 1.0, dt: float = 0.001, v: float = 22.0):
+    """A handwheel ramp to final_deg over 0.1 s from t_steer (50 % at t_steer + 0.05 s) and the yaw rate
+    response(time since that 50 % point), zero before it."""
+    t = np.round(np.arange(0.0, 6.0, dt), 10)
+    hw = np.clip((t - t_steer) / 0.1, 0.0, 1.0) * math.radians(final_deg)
+    t50 = t_steer + 0.05
+    r = np.where(t >= t50, response(np.maximum(t - t50, 0.0)), 0.0) * math.copysign(1.0, final_deg)
+    return columns(t, handwheel_rad=hw, yaw_rate_radps=r, ay_mps2=v * r, speed_mps=np.full_like(t, v))
+
+
+@pytest.fixture(scope="module")
+def step():
+    return load_scenario("iso7401_step")
+
+
+@pytest.mark.parametrize("final_deg", [40.0, -40.0])
+def test_first_order_step_response(step, final_deg):
+    r_ss, tau = 0.2, 0.15
+    got = iso7401(step_record(lambda s: r_ss * (1 - np.exp(-s / tau)), final_deg), step)
+    assert got["yaw_rate_response_time_s"] == pytest.approx(tau * math.log(10), abs=1.5e-3)   # 90 %: tau ln 10
+    assert abs(got["yaw_rate_overshoot"]) < 1e-6                                               # none
+    assert got["steady_yaw_rate_dps"] == pytest.approx(math.degrees(r_ss), rel=1e-6)
+    assert got["steady_lat_accel_mps2"] == pytest.approx(22.0 * r_ss, rel=1e-6)
+
+
+@pytest.mark.parametrize("final_deg", [40.0, -40.0])
+def test_second_order_step_response(step, final_deg):
+    r_ss, zeta, wn = 0.2, 0.5, 2 * math.pi * 1.2
+    wd = wn * math.sqrt(1 - zeta ** 2)
+
+    def response(s):
+        return r_ss * (1 - np.exp(-zeta * wn * s) * (np.cos(wd * s) + zeta / math.sqrt(1 - zeta ** 2) * np.sin(wd * s)))
+
+    lo, hi = 0.0, math.pi / wd                                              # first 90 % crossing, by bisection
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if response(mid) < 0.9 * r_ss else (lo, mid)
+    got = iso7401(step_record(response, final_deg), step)
+    assert got["yaw_rate_response_time_s"] == pytest.approx(hi, abs=1.5e-3)
+    assert got["yaw_rate_peak_response_time_s"] == pytest.approx(math.pi / wd, abs=1.5e-3)
+    assert got["yaw_rate_overshoot"] == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta ** 2)), abs=1e-4)
+    assert got["steady_yaw_rate_dps"] == pytest.approx(math.degrees(r_ss), rel=1e-6)
+
+
+# --- ISO 3888-2 ---------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def dlc():
+    return load_scenario("iso3888_2"), load_vehicle("sedan")
+
+
+def trajectory(x: np.ndarray, y: np.ndarray, speed: np.ndarray) -> dict:
+    return columns(x, x_m=x, y_m=y, yaw_rad=np.arctan(np.gradient(y, x)), speed_mps=speed)
+
+
+def test_driving_the_reference_line_hits_no_cone_and_has_no_deviation(dlc):
+    sc, veh = dlc
+    x0 = sc.course.start_x_m
+    line = course.reference_line(veh.spec.body.width_m, x0, sc.course.margin_m)
+    x = np.arange(0.0, x0 + course.COURSE_LENGTH_M + 30.0, 0.05)
+    speed = 25.0 - 0.1 * x
+    got = iso3888_2(trajectory(x, np.interp(x, line[:, 0], line[:, 1]), speed), sc, veh)
+    assert got["cones_hit"] == 0 and got["cones"] == [] and got["completed"] and got["pass"]
+    assert got["path_deviation_rms_m"] == pytest.approx(0.0, abs=1e-9)
+    assert got["entry_speed_kmh"] == pytest.approx((25.0 - 0.1 * x0) * 3.6)
+
+
+def test_an_offset_line_deviates_by_its_offset_and_an_unfinished_run_does_not_pass(dlc):
+    sc, veh = dlc
+    x0 = sc.course.start_x_m
+    line = course.reference_line(veh.spec.body.width_m, x0, sc.course.margin_m)
+    x = np.arange(0.0, x0 + course.COURSE_LENGTH_M + 30.0, 0.05)
+    y = np.interp(x, line[:, 0], line[:, 1])
+    got = iso3888_2(trajectory(x, y + 0.05, np.full_like(x, 20.0)), sc, veh)
+    assert got["path_deviation_rms_m"] == pytest.approx(0.05) and got["path_deviation_max_m"] == pytest.approx(0.05)
+    part = x <= x0 + 30.0
+    short = iso3888_2(trajectory(x[part], y[part], np.full(part.sum(), 20.0)), sc, veh)
+    assert not short["completed"] and not short["pass"] and math.isnan(short["entry_speed_kmh"])
+
+
+def test_a_line_through_a_cone_hits_it(dlc):
+    sc, veh = dlc
+    w = veh.spec.body.width_m
+    x0 = sc.course.start_x_m
+    x = np.arange(0.0, x0 + course.COURSE_LENGTH_M + 30.0, 0.05)
+    entry_left_edge = (1.1 * w + 0.25) / 2
+    y = np.full_like(x, entry_left_edge - w / 2 + 0.15)        # the body 0.15 m over the entry lane's left edge
+    got = iso3888_2(trajectory(x, y, np.full_like(x, 20.0)), sc, veh)
+    cones = course.cones(w, x0)
+    entry_left = [i for i, (cx, cy) in enumerate(cones) if cx <= x0 + 12.0 and cy > 0]
+    assert set(entry_left) <= set(got["cones"]) and len(entry_left) == 3 and not got["pass"]
+
+
+@pytest.mark.xfail(strict=True, reason="source bug: hil.kpi.iso3888_2 passes a run that drives straight past the "
+                                       "offset lane, since it only counts cones hit; ISO 3888-2 requires driving "
+                                       "through every lane")
+def test_driving_straight_past_the_offset_lane_does_not_pass(dlc):
+    sc, veh = dlc
+    x = np.arange(0.0, sc.course.start_x_m + course.COURSE_LENGTH_M + 30.0, 0.05)
+    got = iso3888_2(trajectory(x, np.zeros_like(x), np.full_like(x, 20.0)), sc, veh)
+    assert not got["pass"]
+
+
+# --- FMVSS 126 A ----------------------------------------------------------------------------------------------
+
+def slow_steer(ay_of_hw, dt: float = 0.01, top_deg: float = 80.0) -> dict:
+    """13.5 deg/s from 1 s to top_deg, a_y a function of the handwheel angle (deg)."""
+    t = np.round(np.arange(0.0, 1.0 + top_deg / 13.5 + 0.5, dt), 10)
+    hw = np.clip(13.5 * (t - 1.0), 0.0, top_deg)
+    return columns(t, handwheel_rad=np.radians(hw), ay_mps2=np.where(hw > 0, ay_of_hw(hw), 0.0))
+
+
+def test_find_a_on_a_linear_line():
+    k, b = 0.1, -0.05                                                        # m/s^2 per deg, m/s^2
+    assert find_a(slow_steer(lambda hw: k * hw + b)) == pytest.approx((0.3 * G - b) / k, abs=1e-3)   # 29.93 deg
+
+
+def test_find_a_fits_only_between_0_1_and_0_375_g():
+    k = 0.12
+
+    def bent(hw):                                                            # linear on 0.08 g .. 0.40 g only
+        ay = k * hw
+        low, high = 0.08 * G, 0.40 * G
+        return np.where(ay < low, 0.3 * ay + 0.7 * low, np.where(ay > high, high + 0.2 * (ay - high), ay))
+
+    assert find_a(slow_steer(bent)) == pytest.approx(0.3 * G / k, abs=0.02)
+
+
+def test_find_a_refuses_a_steer_that_never_reaches_0_1_g():
+    with pytest.raises(ValueError, match="cannot determine A"):
+        find_a(slow_steer(lambda hw: np.minimum(0.1 * hw, 0.09 * G)))
+
+
+@pytest.mark.xfail(strict=True, reason="source bug: hil.kpi.find_a says 'never reached 0.375 g' but only checks for "
+                                       "ten samples between 0.1 g and 0.375 g, so a steer that saturates at 0.12 g "
+                                       "gets an A extrapolated to 0.3 g it never reached")
+def test_find_a_refuses_a_steer_that_never_reaches_0_375_g():
+    with pytest.raises(ValueError, match="never reached 0.375 g"):
+        find_a(slow_steer(lambda hw: np.minimum(0.1 * hw, 0.12 * G)))
