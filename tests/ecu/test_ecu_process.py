@@ -105,8 +105,21 @@ def test_ecu_process_counts_bus_faults_stops_control_and_resumes(udp_spec, tmp_p
     faulted = (t > GAP[0] + 0.15) & (t < GAP[1])
     assert faulted.sum() > 20 and np.all(r["fault_timeout"][faulted] == 1)
     assert np.all(np.diff(np.abs(r["afs_cmd_rad"][faulted])) <= 1e-12)                  # ramps down ...
-    assert np.all(command[faulted & (t > GAP[0] + 0.1 + 0.35)] == 0)                    # ... to nothing
+    faded = faulted & (t > GAP[0] + 0.1 + 0.35)
+    assert faded.sum() >= 3 and np.all(command[faded] == 0)                              # ... to nothing
     after = (t > GAP[1] + 0.1) & (t < END_AT)
     assert np.all(r["fault_timeout"][after] == 0) and np.any(command[after] > 0)        # resumed
     assert np.any(r["fault_e2e"][(t > CRC_AT - 0.001) & (t < CRC_AT + 0.03)] == 1)
     assert math.isclose(t[-1], END_AT, abs_tol=0.05)
+
+
+def test_sample_is_complete_when_every_sensor_and_the_time_frame_are_new():
+    from ecu.process import Sample
+    s = Sample()
+    assert not s.complete("ESC_WheelSpeeds", False) and not s.complete("ESC_Dynamics", False)
+    assert s.complete("ESC_Driver", False)                        # no time frame seen yet: a real vehicle
+    assert not s.complete("PLANT_SimTime", True)
+    for name in ("ESC_WheelSpeeds", "ESC_Dynamics", "ESC_Driver"):
+        assert not s.complete(name, True)
+    assert s.complete("PLANT_SimTime", True)                      # the time frame closes the plant's cycle
+    assert not s.complete(None, True)
