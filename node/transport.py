@@ -36,13 +36,19 @@ Own frames, with the default ``receive_own_messages=False``:
 
 ``can_filters`` go to ``can.Bus``: socketcan applies them in the kernel,
 the others in python-can.
+
+Each form is one resolver in ``FORMS`` (``@spec_form(KIND, FORM)``): it turns
+what follows ``KIND:`` into ``can.Bus`` keywords, a label and a reason.
+Adding a transport is one such function (and, for a new python-can
+interface, its module and an entry point in ``pyproject.toml``).
 """
 
 from __future__ import annotations
 
 import socket
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import can
 from can.util import load_environment_config, load_file_config
@@ -50,13 +56,33 @@ from can.util import load_environment_config, load_file_config
 from node.udp_loopback import DEFAULT_GROUP, DEFAULT_PORT, check_group
 
 VCAN = "vcan0"
-SPEC_FORMS = ("auto", "config", "socketcan:CHANNEL", "udp:GROUP:PORT", "virtual:CHANNEL")
 _IFF_UP = 0x1
 _ARPHRD_CAN = 280
 
 
 class SpecError(ValueError):
     """A transport spec that cannot be understood or satisfied."""
+
+
+Resolved = tuple[dict[str, Any], str, str]          # can.Bus keywords, label, reason
+
+
+@dataclass(frozen=True)
+class SpecForm:
+    """One form of transport spec: ``KIND`` or ``KIND:ARGUMENT``."""
+    form: str                                       # as the help and the errors show it, e.g. "udp:GROUP:PORT"
+    resolve: Callable[[str, str, str], Resolved]    # (spec, argument after "KIND:", node) -> Resolved
+
+
+FORMS: dict[str, SpecForm] = {}                     # KIND -> its form, in the order they are listed
+
+
+def spec_form(kind: str, form: str) -> Callable:
+    """Register the decorated resolver for specs ``KIND[:ARGUMENT]``, shown as ``form``."""
+    def register(resolver: Callable[[str, str, str], Resolved]) -> Callable:
+        FORMS[kind] = SpecForm(form, resolver)
+        return resolver
+    return register
 
 
 def open_bus(
@@ -113,20 +139,44 @@ def configured(node: str = "") -> dict[str, Any] | None:
     return dict(can.util.load_config(context=context))
 
 
-def _resolve(spec: str, node: str) -> tuple[dict[str, Any], str, str]:
+def _resolve(spec: str, node: str) -> Resolved:
     """(can.Bus keywords, label, reason) for ``spec``."""
     kind, _, rest = spec.strip().partition(":")
-    if kind == "auto" and not rest:
-        return _auto(node)
-    if kind == "config" and not rest:
-        return _from_config(spec, node)
-    if kind in ("socketcan", "virtual"):
-        if not rest or ":" in rest:
-            raise _bad(spec, "one CHANNEL name expected")
-        return {"interface": kind, "channel": rest}, f"{kind} {rest}", f"spec {spec!r}"
-    if kind == "udp":
-        return _udp(spec, rest)
-    raise _bad(spec, "unknown form")
+    entry = FORMS.get(kind)
+    if entry is None:
+        raise _bad(spec, "unknown form")
+    return entry.resolve(spec, rest, node)
+
+
+def check_spec(spec: str, node: str = "") -> str:
+    """What ``open_bus(spec)`` would open, opening nothing: its description; a SpecError if it is malformed."""
+    _, label, why = _resolve(spec, node)
+    return _describe(node, label, why)
+
+
+@spec_form("auto", "auto")
+def _auto_spec(spec: str, rest: str, node: str) -> Resolved:
+    if rest:
+        raise _bad(spec, "auto takes no argument")
+    return _auto(node)
+
+
+@spec_form("config", "config")
+def _config_spec(spec: str, rest: str, node: str) -> Resolved:
+    if rest:
+        raise _bad(spec, "config takes no argument")
+    return _from_config(spec, node)
+
+
+def _channel(kind: str, spec: str, rest: str) -> Resolved:
+    if not rest or ":" in rest:
+        raise _bad(spec, "one CHANNEL name expected")
+    return {"interface": kind, "channel": rest}, f"{kind} {rest}", f"spec {spec!r}"
+
+
+@spec_form("socketcan", "socketcan:CHANNEL")
+def _socketcan_spec(spec: str, rest: str, node: str) -> Resolved:
+    return _channel("socketcan", spec, rest)
 
 
 def _checked_config(spec: str, node: str) -> dict[str, Any] | None:
@@ -136,7 +186,7 @@ def _checked_config(spec: str, node: str) -> dict[str, Any] | None:
         raise SpecError(f"transport spec {spec!r}: python-can's configuration is invalid: {error}") from error
 
 
-def _auto(node: str) -> tuple[dict[str, Any], str, str]:
+def _auto(node: str) -> Resolved:
     cfg = _checked_config("auto", node)
     if cfg:
         return {}, _config_label(cfg), "auto: python-can's configuration names it"
@@ -147,7 +197,7 @@ def _auto(node: str) -> tuple[dict[str, Any], str, str]:
     return kwargs, _udp_label(DEFAULT_GROUP, DEFAULT_PORT), f"auto: no python-can configuration, {why}"
 
 
-def _from_config(spec: str, node: str) -> tuple[dict[str, Any], str, str]:
+def _from_config(spec: str, node: str) -> Resolved:
     cfg = _checked_config(spec, node)
     if not cfg:
         raise SpecError(
@@ -157,8 +207,12 @@ def _from_config(spec: str, node: str) -> tuple[dict[str, Any], str, str]:
     return {}, _config_label(cfg), "python-can's configuration"
 
 
-def _udp(spec: str, rest: str) -> tuple[dict[str, Any], str, str]:
-    group, _, port_text = rest.rpartition(":")
+@spec_form("udp", "udp:GROUP:PORT")
+def _udp(spec: str, rest: str, node: str) -> Resolved:
+    group, colon, port_text = rest.rpartition(":")
+    if not colon:
+        raise _bad(spec, f"GROUP:PORT expected, got {rest!r}: the port is missing" if rest else
+                   "GROUP:PORT expected")
     try:
         group = check_group(group)
     except ValueError as error:
@@ -170,8 +224,18 @@ def _udp(spec: str, rest: str) -> tuple[dict[str, Any], str, str]:
     return kwargs, _udp_label(group, port), f"spec {spec!r}"
 
 
+@spec_form("virtual", "virtual:CHANNEL")
+def _virtual_spec(spec: str, rest: str, node: str) -> Resolved:
+    return _channel("virtual", spec, rest)
+
+
+def spec_forms() -> tuple[str, ...]:
+    """Every accepted form, as the help and the errors list them."""
+    return tuple(entry.form for entry in FORMS.values())
+
+
 def _bad(spec: str, why: str) -> SpecError:
-    return SpecError(f"bad transport spec {spec!r} ({why}); accepted: {', '.join(SPEC_FORMS)}")
+    return SpecError(f"bad transport spec {spec!r} ({why}); accepted: {', '.join(spec_forms())}")
 
 
 def _udp_label(group: str, port: int) -> str:
@@ -193,3 +257,6 @@ def send_frame(bus: can.BusABC, arbitration_id: int, data: bytes) -> bool:
         return True
     except can.CanError:
         return False
+
+
+SPEC_FORMS = spec_forms()       # every form registered above
