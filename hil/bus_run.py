@@ -18,7 +18,7 @@ from ecu.calibration import VehicleModel
 from plant_sim.journal import read_journal
 from plant_sim.plant import DEFAULT_STEP_S as PLANT_STEP_S
 from plant_sim.signals import truth_columns, write_csv
-from typedtoml import parse_sets
+from typedtoml import format_sets, parse_sets, split_sets
 
 from . import baselines as B
 from . import timing as T
@@ -57,12 +57,11 @@ class SignalGuard:
             signal.signal(s, handler)
 
 
-def split_sets(items: list[str] | None) -> tuple[list[str], list[str]]:
-    """Raw --set items for the plant (scenario, vehicle.*) and for the ECU (ecu.*, prefix dropped)."""
-    plant, ecu = [], []
-    for item in items or []:
-        (ecu.append(item[len("ecu."):]) if item.strip().startswith("ecu.") else plant.append(item))
-    return plant, ecu
+def process_sets(sets: dict) -> tuple[list[str], list[str]]:
+    """--set items for the plant (scenario keys, vehicle.*) and for the ECU (ecu.*, prefix dropped), the values
+    written back as TOML literals (each process reads exactly the values the harness resolved)."""
+    o = split_sets(sets)
+    return format_sets(o.scenario) + format_sets(o.vehicle, "vehicle"), format_sets(o.ecu)
 
 
 class BusRun:
@@ -71,7 +70,7 @@ class BusRun:
         self.target = target                    # the run's recording, shared with both processes
         self.hil = harness_recorder(target, run_name(setup)) if target else None
         self.injections: list[Injection] = [parse_injection(s) for s in a.inject or []]
-        self.plant_sets, self.ecu_sets = split_sets(a.set)
+        self.plant_sets, self.ecu_sets = process_sets(parse_sets(a.set))
         self.observer: BusObserver | None = None
         self.plant: Child | None = None
         self.ecus: list[Child] = []

@@ -7,11 +7,11 @@ from pathlib import Path
 
 from ecu.calibration import MODES, Tuning, VehicleModel, load_tuning
 from ecu.rows import RowWriter
-from plant_sim.cli import split_sets
 from plant_sim.derived import derive
 from plant_sim.params import Vehicle, load_vehicle
 from plant_sim.scenario import Scenario, handwheel_amplitude, load_scenario
 from plant_sim.signals import truth_columns, write_csv
+from typedtoml import split_sets
 
 from . import kpi
 from .calibrate import vehicle_model, write_for
@@ -27,13 +27,11 @@ class Setup:
 
 
 def resolve(scenario: str, vehicle: str, mode: str, tuning: str = "default", sets: dict | None = None) -> Setup:
-    """--set keys: 'vehicle.*' go to the vehicle, 'ecu.*' to the ECU tuning, the rest to the scenario."""
+    """`sets`: parsed --set overrides, split by typedtoml.split_sets (vehicle.*, ecu.*, the rest the scenario's)."""
     if mode not in MODES:
         raise ValueError(f"mode: '{mode}' is not one of {', '.join(MODES)}")
-    sets = sets or {}
-    ecu_sets = {k[len("ecu."):]: v for k, v in sets.items() if k.startswith("ecu.")}
-    sc_sets, veh_sets = split_sets({k: v for k, v in sets.items() if not k.startswith("ecu.")})
-    return Setup(load_scenario(scenario, sc_sets), load_vehicle(vehicle, veh_sets), load_tuning(tuning, ecu_sets),
+    o = split_sets(sets)
+    return Setup(load_scenario(scenario, o.scenario), load_vehicle(vehicle, o.vehicle), load_tuning(tuning, o.ecu),
                  mode)
 
 

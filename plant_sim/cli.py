@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from typedtoml import ConfigError, builtin_names, parse_sets
+from typedtoml import ConfigError, builtin_names, parse_sets, split_sets
 
 from .derived import derive
 from .params import VEHICLE_DIR, load_vehicle
@@ -15,20 +15,13 @@ from .plant import DEFAULT_STEP_S
 from .scenario import SCENARIO_DIR, load_scenario
 
 
-def split_sets(sets: dict) -> tuple[dict, dict]:
-    """Split --set overrides into scenario keys and vehicle keys (prefixed 'vehicle.')."""
-    veh = {k[len("vehicle."):]: v for k, v in sets.items() if k.startswith("vehicle.")}
-    sc = {k: v for k, v in sets.items() if not k.startswith("vehicle.")}
-    return sc, veh
-
-
 def cmd_simulate(a) -> int:
     from .signals import truth_columns, write_csv
     from .simulate import simulate, warm_up
     from .summary import summarise
-    sc_sets, veh_sets = split_sets(parse_sets(a.set))
-    veh = load_vehicle(a.vehicle, veh_sets)
-    sc = load_scenario(a.scenario, sc_sets)
+    o = split_sets(parse_sets(a.set), only=("scenario", "vehicle"))
+    veh = load_vehicle(a.vehicle, o.vehicle)
+    sc = load_scenario(a.scenario, o.scenario)
     warm_up()
     t0 = time.perf_counter()
     run = simulate(sc, veh, a.step, a.record)
@@ -51,7 +44,7 @@ def cmd_simulate(a) -> int:
 
 
 def cmd_params(a) -> int:
-    veh = load_vehicle(a.vehicle, split_sets(parse_sets(a.set))[1])
+    veh = load_vehicle(a.vehicle, split_sets(parse_sets(a.set)).vehicle)
     from dataclasses import asdict
     out = {"vehicle_file": veh.source_file, "parameters": asdict(veh.spec),
            "front_tyre": asdict(veh.front_tyre), "rear_tyre": asdict(veh.rear_tyre),

@@ -8,16 +8,16 @@ from can import CanError
 
 from node.lifecycle import CLOCKS
 from rrlog import add_arguments, from_args
+from typedtoml import parse_sets, split_sets
 
 from .params import load_vehicle
 from .scenario import load_scenario
 
 
 def cmd_serve(a) -> int:
-    from .cli import parse_sets, split_sets
     from .process import PlantConfig, PlantProcess
-    sc_sets, veh_sets = split_sets(parse_sets(a.set))
-    scenario, vehicle = load_scenario(a.scenario, sc_sets), load_vehicle(a.vehicle, veh_sets)
+    o = split_sets(parse_sets(a.set), only=("scenario", "vehicle"))
+    scenario, vehicle = load_scenario(a.scenario, o.scenario), load_vehicle(a.vehicle, o.vehicle)
     out = Path(a.out) if a.out else None
     if out:
         out.mkdir(parents=True, exist_ok=True)

@@ -224,7 +224,8 @@ def test_bus_log_channel_names():
 
 
 def test_sets_split_between_plant_and_ecu():
-    from hil.bus_run import split_sets
-    assert split_sets(["duration_s=2", "ecu.esp.k_yaw_nmps=1", "vehicle.body.mass_kg=1600"]) == (
+    from hil.bus_run import process_sets
+    from typedtoml import parse_sets
+    assert process_sets(parse_sets(["duration_s=2", "ecu.esp.k_yaw_nmps=1", "vehicle.body.mass_kg=1600"])) == (
         ["duration_s=2", "vehicle.body.mass_kg=1600"], ["esp.k_yaw_nmps=1"])
 

@@ -10,6 +10,8 @@ Nested dataclasses map to TOML tables; `tuple[float, ...]` fields map to arrays.
 from __future__ import annotations
 
 import dataclasses
+import datetime
+import json
 import math
 import tomllib
 import types
@@ -87,6 +89,61 @@ def parse_sets(items: list[str] | None) -> dict:
         except tomllib.TOMLDecodeError:
             out[key.strip()] = raw.strip()
     return out
+
+
+SET_GROUPS = ("vehicle", "ecu")       # --set KEY prefixes with their own target; any other key is the scenario's
+
+
+@dataclasses.dataclass(frozen=True)
+class Overrides:
+    """Command-line overrides split by target, each with its prefix dropped."""
+    scenario: dict = dataclasses.field(default_factory=dict)
+    vehicle: dict = dataclasses.field(default_factory=dict)
+    ecu: dict = dataclasses.field(default_factory=dict)
+
+
+def split_sets(sets: dict | None, only: tuple[str, ...] | None = None) -> Overrides:
+    """Parsed --set overrides by their first key: `vehicle.KEY` to the vehicle, `ecu.KEY` to the ECU's tuning,
+    every other key to the scenario. The one place that routes them, for the plant's and the harness's commands.
+    `only`: the targets a command takes (e.g. ("scenario", "vehicle")); a key for another is an error."""
+    groups: dict[str, dict] = {g: {} for g in ("scenario", *SET_GROUPS)}
+    for key, value in (sets or {}).items():
+        head, dot, rest = key.partition(".")
+        group = head if dot and rest and head in SET_GROUPS else "scenario"
+        if only is not None and group not in only:
+            raise ConfigError("--set", key, f"not taken here ({_keys_of(group)}); this command takes "
+                                            + ", ".join(map(_keys_of, only)))
+        groups[group][rest if group != "scenario" else key] = value
+    return Overrides(**groups)
+
+
+def _keys_of(group: str) -> str:
+    return "scenario keys" if group == "scenario" else f"{group}.KEY"
+
+
+def format_sets(sets: dict, prefix: str = "") -> list[str]:
+    """KEY=VALUE items that `parse_sets` reads back to exactly these values (for a child process's command line);
+    `prefix` goes before each key (`vehicle` gives vehicle.KEY)."""
+    return [f"{prefix + '.' if prefix else ''}{key}={toml_literal(value)}" for key, value in sets.items()]
+
+
+def toml_literal(value: Any) -> str:
+    """`value` as a TOML literal: floats by repr (they read back bit for bit), strings quoted, arrays, tables."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value)              # also inf, -inf and nan, as TOML spells them
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")    # TOML refuses a raw DEL
+    if isinstance(value, (datetime.datetime, datetime.date, datetime.time)):
+        return value.isoformat()
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(map(toml_literal, value)) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in value.items()) + "}"
+    raise TypeError(f"no TOML literal for {value!r}")
 
 
 def set_dotted(data: dict, dotted: str, value: Any, file: str | Path) -> None:
