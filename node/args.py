@@ -1,0 +1,136 @@
+"""The command-line arguments every node process has (the plant's `serve`, the ECU), defined once, with the small
+config they fill; and how every command line of the project reports an error.
+
+    add_node_arguments(parser, out_help="...", status="ecu.json")     # --bus --clock --out --rt --cpu --wait-start
+    node = NodeArgs.from_namespace(parser.parse_args())                # [--status] and the recording arguments
+
+`run_command(parser, argv)` runs the command the parser chose: an error is one line on stderr (`error: ...`, exit
+2), or its traceback with `--debug` (add_debug_argument). `Formatter` shows every option's default in its help.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from can import CanError
+
+from rrlog import Target
+from rrlog import add_arguments as add_recording_arguments
+from rrlog import from_args as recording_target
+
+from .lifecycle import CLOCKS
+from .transport import SPEC_FORMS
+
+DEFAULT_BUS = "auto"
+DEFAULT_CLOCK = "realtime"
+CLOCK_HELP = "realtime: paced by the wall clock; lockstep: by the other node's frames"
+# errors a user can cause (bad input, a missing file or bus): their message says it all
+EXPECTED = (ValueError, OSError, CanError, FloatingPointError)
+
+
+class Formatter(argparse.RawDescriptionHelpFormatter):
+    """Every option's help shows its default (unless it has none: a required option, an unset value, a flag off
+    by default); descriptions keep their line breaks."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        unset = any(action.default is d for d in (None, False, argparse.SUPPRESS))
+        if "%(default)" in text or action.required or unset or not action.option_strings:
+            return text
+        return text + " (default: %(default)s)"
+
+
+def bus_help(extra: tuple[str, ...] = ()) -> str:
+    """The --bus help: every form node.transport accepts (and any the command adds before them)."""
+    return "transport: " + ", ".join((*extra, *SPEC_FORMS)) + " (node/transport.py)"
+
+
+def add_bus_argument(parser, default: str = DEFAULT_BUS, extra: tuple[str, ...] = (), help_: str = "") -> None:
+    parser.add_argument("--bus", default=default, help=(help_ + "; " if help_ else "") + bus_help(extra))
+
+
+def add_clock_argument(parser) -> None:
+    parser.add_argument("--clock", default=DEFAULT_CLOCK, choices=CLOCKS, help=CLOCK_HELP)
+
+
+RT_HELP = "SCHED_FIFO, CPU affinity, frozen GC (falls back cleanly)"
+
+
+def add_node_arguments(parser, out_help: str, status: str | None = None) -> None:
+    """--bus, --clock, --out, --rt, --cpu, --wait-start, --status (if the process has a status file name, its
+    default), and the rerun recording arguments (rrlog.add_arguments)."""
+    g = parser.add_argument_group("node")
+    add_bus_argument(g)
+    add_clock_argument(g)
+    g.add_argument("--out", help=out_help)
+    g.add_argument("--rt", action="store_true", help=RT_HELP)
+    g.add_argument("--cpu", type=int, help="with --rt: the CPU to run on")
+    g.add_argument("--wait-start", action="store_true", help="print READY, then read START <t0> from stdin")
+    if status is not None:
+        g.add_argument("--status", default=status, help="status file name in --out")
+    add_recording_arguments(parser)
+
+
+@dataclass(frozen=True)
+class NodeArgs:
+    """What add_node_arguments collects."""
+    bus: str = DEFAULT_BUS
+    clock: str = DEFAULT_CLOCK
+    out: Path | None = None
+    rt: bool = False
+    cpu: int | None = None
+    wait_start: bool = False
+    status: str | None = None               # the status file name, for a process that has --status
+    target: Target | None = None            # the run's recording (None: logging off)
+
+    @classmethod
+    def from_namespace(cls, ns: argparse.Namespace) -> "NodeArgs":
+        return cls(bus=ns.bus, clock=ns.clock, out=Path(ns.out) if ns.out else None, rt=ns.rt, cpu=ns.cpu,
+                   wait_start=ns.wait_start, status=getattr(ns, "status", None), target=recording_target(ns))
+
+    def make_out(self) -> Path | None:
+        """The output directory, created; None without --out."""
+        if self.out is not None:
+            self.out.mkdir(parents=True, exist_ok=True)
+        return self.out
+
+
+DEBUG_HELP = "on an error, show its traceback instead of one line"
+
+
+def add_debug_argument(parser: argparse.ArgumentParser, subcommands=None) -> None:
+    """--debug on the parser and on each subcommand of `subcommands` (what add_subparsers returned), so that it
+    may come before or after the subcommand's name."""
+    parser.add_argument("--debug", action="store_true", help=DEBUG_HELP)
+    for sub in (subcommands.choices.values() if subcommands is not None else ()):
+        sub.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=DEBUG_HELP)
+
+
+def one_line(error: BaseException) -> str:
+    """An error as one line: its message (with any notes); the type too if it is not one a user can cause."""
+    text = str(error) or type(error).__name__
+    if not isinstance(error, EXPECTED):
+        text = f"{type(error).__name__}: {text} (--debug shows the traceback)"
+    notes = getattr(error, "__notes__", None) or []
+    text += "".join(f" ({note})" for note in notes)
+    return "; ".join(line.strip() for line in text.splitlines() if line.strip())
+
+
+def run_command(parser: argparse.ArgumentParser, argv: list[str] | None = None) -> int:
+    """Parse `argv` and run the command it chose (the namespace's `func`): its exit code; an error is one line on
+    stderr and exit code 2 (130 on Ctrl-C), unless --debug asked for the traceback (the error is raised)."""
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:
+        if args.debug:
+            raise
+        print(f"error: {one_line(error)}", file=sys.stderr)
+        return 2
