@@ -5,6 +5,8 @@ them one start time once both are ready, injects the faults it was asked for, wa
 reported, one that stops sending for --hang-timeout is killed and reported), and stops both cleanly at the end or
 on SIGINT/SIGTERM. Then it writes report.json (the in-process report's sections plus health and processes),
 timing.json, and the truth CSV if the plant could not (rebuilt from its journal).
+
+`run_bus(cfg)` takes the run's RunConfig (hil/config.py), from `hil run` or from code (the demo).
 """
 from __future__ import annotations
 
@@ -15,20 +17,22 @@ import time
 from pathlib import Path
 
 from ecu.calibration import VehicleModel
+from node.transport import check_spec
 from plant_sim.journal import read_journal
 from plant_sim.plant import DEFAULT_STEP_S as PLANT_STEP_S
 from plant_sim.signals import truth_columns, write_csv
-from typedtoml import format_sets, parse_sets, split_sets
+from typedtoml import format_sets, split_sets
 
 from . import baselines as B
 from . import timing as T
 from .bus_logger import BusObserver
 from .calibrate import write_for
 from .children import Child, ended_text
+from .config import RunConfig
 from .faults import ACTIONS, Injection, parse_injection
 from .health import health
 from .rerun_log import harness_recorder, log_report, run_name
-from .runner import Setup, header, report_for, resolve
+from .runner import Setup, header, report_for
 
 # The ECU's cycle runs 1 ms after the plant's sensor send: the frames have arrived, and its commands reach the
 # plant within about 2 ms of the sample (the closed loop is sensitive to delays of 3 ms and more).
@@ -65,12 +69,12 @@ def process_sets(sets: dict) -> tuple[list[str], list[str]]:
 
 
 class BusRun:
-    def __init__(self, a, setup: Setup, vm: VehicleModel, out: Path, target=None):
-        self.a, self.setup, self.vm, self.out = a, setup, vm, out     # vm: the vehicle model the ECU was given
+    def __init__(self, cfg: RunConfig, setup: Setup, vm: VehicleModel, target=None):
+        self.cfg, self.setup, self.vm, self.out = cfg, setup, vm, cfg.out   # vm: the vehicle model the ECU was given
         self.target = target                    # the run's recording, shared with both processes
         self.hil = harness_recorder(target, run_name(setup)) if target else None
-        self.injections: list[Injection] = [parse_injection(s) for s in a.inject or []]
-        self.plant_sets, self.ecu_sets = process_sets(parse_sets(a.set))
+        self.injections: list[Injection] = [parse_injection(s) for s in cfg.inject]
+        self.plant_sets, self.ecu_sets = process_sets(cfg.sets)
         self.observer: BusObserver | None = None
         self.plant: Child | None = None
         self.ecus: list[Child] = []
@@ -81,24 +85,27 @@ class BusRun:
         self.events: list[str] = []
 
     # --- processes -------------------------------------------------------------------------------------------
-    def plant_argv(self) -> list[str]:
-        a = self.a
-        argv = [sys.executable, "-m", "plant_sim", "serve", "--bus", a.bus, "--scenario", a.scenario,
-                "--vehicle", a.vehicle, "--clock", a.clock, "--out", str(self.out), "--wait-start"]
-        argv += [x for s in self.plant_sets for x in ("--set", s)]
+    def node_argv(self, cpu: int, sets: list[str]) -> list[str]:
+        """What both processes are given: node.args's arguments, their --set items and the recording."""
+        c = self.cfg
+        argv = ["--bus", c.bus, "--clock", c.clock, "--out", str(self.out), "--wait-start"]
+        argv += [x for s in sets for x in ("--set", s)]
         argv += self.target.argv() if self.target else []
-        return argv + (["--rt", "--cpu", str(a.plant_cpu)] if a.rt else [])
+        argv += ["--rt", "--cpu", str(cpu)] if c.rt else []
+        return argv + (["--debug"] if c.debug else [])
+
+    def plant_argv(self) -> list[str]:
+        c = self.cfg
+        return [sys.executable, "-m", "plant_sim", "serve", "--scenario", c.scenario, "--vehicle", c.vehicle,
+                *self.node_argv(c.plant_cpu, self.plant_sets)]
 
     def ecu_argv(self, n: int) -> list[str]:
-        a = self.a
-        argv = [sys.executable, "-m", "ecu", "--bus", a.bus, "--mode", a.mode, "--vehicle-model",
-                str(self.out / "ecu_vehicle.toml"), "--tuning", a.tuning, "--clock", a.clock, "--out",
-                str(self.out), "--wait-start", "--phase", repr(ECU_PHASE_S),
-                "--status", "ecu.json" if n == 1 else f"ecu_{n}.json"]
-        argv += [x for s in self.ecu_sets for x in ("--set", s)]
+        c = self.cfg
+        argv = [sys.executable, "-m", "ecu", "--mode", c.mode, "--vehicle-model", str(self.out / "ecu_vehicle.toml"),
+                "--tuning", c.tuning, "--phase", repr(ECU_PHASE_S), "--status",
+                "ecu.json" if n == 1 else f"ecu_{n}.json"]
         argv += ["--append"] if n > 1 else []
-        argv += self.target.argv() if self.target else []
-        return argv + (["--rt", "--cpu", str(a.ecu_cpu)] if a.rt else [])
+        return argv + self.node_argv(c.ecu_cpu, self.ecu_sets)
 
     def spawn_ecu(self) -> Child:
         n = len(self.ecus) + 1
@@ -130,12 +137,12 @@ class BusRun:
 
     # --- phases ----------------------------------------------------------------------------------------------
     def start(self, guard: SignalGuard) -> bool:
-        self.observer = BusObserver(self.a.bus, self.out / "bus.log", self.a.clock == "lockstep")
+        self.observer = BusObserver(self.cfg.bus, self.out / "bus.log", self.cfg.clock == "lockstep")
         print(self.observer.description, flush=True)
         self.plant = Child("plant", self.plant_argv(), self.out / "plant.log")
         self.spawn_ecu()
         children = [self.plant, self.ecu]
-        limit = time.monotonic() + self.a.start_timeout
+        limit = time.monotonic() + self.cfg.start_timeout_s
         while not all(c.ready.is_set() for c in children):
             if guard.reason:
                 self.outcome = f"interrupted ({guard.reason}) before the start"
@@ -143,7 +150,7 @@ class BusRun:
             dead = [c for c in children if not c.alive()]
             if dead or time.monotonic() > limit:
                 why = (f"{dead[0].name} exited with code {dead[0].returncode()} before it was ready" if dead
-                       else f"not ready within {self.a.start_timeout:g} s")
+                       else f"not ready within {self.cfg.start_timeout_s:g} s")
                 self.outcome = f"failed to start: {why}"
                 return False
             time.sleep(POLL_S)
@@ -151,7 +158,7 @@ class BusRun:
         for c in children:
             c.start(self.t0)
         self.outcome = "running"
-        print(f"[hil] started: {self.a.clock} over the bus, t0 = {self.t0:.3f}", flush=True)
+        print(f"[hil] started: {self.cfg.clock} over the bus, t0 = {self.t0:.3f}", flush=True)
         return True
 
     def supervise(self, guard: SignalGuard) -> None:
@@ -174,10 +181,10 @@ class BusRun:
             time.sleep(POLL_S)
 
     def time_limit(self) -> float:
-        if self.a.time_limit:
-            return self.a.time_limit
+        if self.cfg.time_limit_s:
+            return self.cfg.time_limit_s
         d = self.setup.scenario.duration_s
-        return 2 * d + 60 if self.a.clock == "realtime" else 600 + 60 * d
+        return 2 * d + 60 if self.cfg.clock == "realtime" else 600 + 60 * d
 
     def plant_ended(self, code: int) -> None:
         status = self.read_status("plant.json")
@@ -225,7 +232,7 @@ class BusRun:
     def watch_hangs(self) -> None:
         """A process silent on the bus for the hang timeout is killed; the ECU only while the plant talks (a
         silent plant leaves the ECU nothing to answer)."""
-        limit = self.a.hang_timeout
+        limit = self.cfg.hang_timeout_s
         plant_silent = self.observer.silent_for("PLANT", self.plant.started_at)
         if self.plant.alive() and plant_silent > limit:
             self.kill_hung(self.plant, limit)
@@ -284,13 +291,21 @@ class BusRun:
         else:                                   # the plant left no journal, or a single row
             rep = {**header(self.setup), "kpi": None}
         rep["bus"] = self.observer.description if self.observer else None
-        rep["clock"] = self.a.clock
+        rep["clock"] = self.cfg.clock
         rep["outcome"] = self.outcome
         rep["health"] = health(plant, ecus, self.observer)
         rep["processes"] = {"plant": self.plant.record() if self.plant else None,
                             "ecu": [c.record() for c in self.ecus], "events": self.events,
                             "injected": [str(i) for i in self.injections if i.done]}
         return rep
+
+
+def check_bus(spec: str) -> None:
+    """A spec the processes can share, checked before any file is touched."""
+    check_spec(spec, "hil")
+    if spec.strip().partition(":")[0] == "virtual":
+        raise ValueError(f"--bus {spec!r}: python-can's virtual bus lives inside one process; for two processes"
+                         " use udp:GROUP:PORT, socketcan:CHANNEL, auto or config (or inproc)")
 
 
 def prepare_out(out: Path) -> None:
@@ -301,14 +316,17 @@ def prepare_out(out: Path) -> None:
         stale.unlink()
 
 
-def run_bus(a) -> int:
-    setup = resolve(a.scenario, a.vehicle, a.mode, a.tuning, parse_sets(a.set))
-    out = Path(a.out)
+def run_bus(cfg: RunConfig) -> int:
+    """The run `cfg` describes, over its bus (any but inproc): the exit code (0: completed, or a plant fault
+    injected on purpose; 1: it did not; 130/143: interrupted by SIGINT/SIGTERM)."""
+    if cfg.inproc:
+        raise ValueError("run_bus: the bus is inproc; run it with hil.runner.run_one")
+    check_bus(cfg.bus)
+    setup = cfg.setup()
+    out = cfg.out
     prepare_out(out)
     vm = write_for(setup.vehicle, out / "ecu_vehicle.toml")
-    from .cli import logging_choice
-    log = logging_choice(a)
-    br = BusRun(a, setup, vm, out, log.target(out) if log else None)
+    br = BusRun(cfg, setup, vm, cfg.log.target(out) if cfg.log else None)
     with SignalGuard() as guard:            # held while the files are written too: a second signal waits
         try:
             if br.start(guard):
@@ -316,7 +334,7 @@ def run_bus(a) -> int:
         finally:
             br.shutdown()
         interrupted = guard.reason is not None
-        rep = write_files(br, setup, measure=a.baselines and not interrupted)
+        rep = write_files(br, setup, measure=cfg.baselines and not interrupted)
         br.close_recording(rep)
     if interrupted:
         return 130 if guard.reason == "SIGINT" else 143
@@ -334,16 +352,16 @@ def write_files(br: BusRun, setup: Setup, measure: bool) -> dict:
     baselines = {}
     if measure and br.observer is not None:
         print("[hil] baselines: bare deadline loops and a bare ping-pong on the same transport", flush=True)
-        baselines = B.run(br.a.bus, [setup.tuning.period_s, PLANT_STEP_S], br.a.rt, None)
+        baselines = B.run(br.cfg.bus, [setup.tuning.period_s, PLANT_STEP_S], br.cfg.rt, None)
     longest = max(ecus, key=lambda e: e["timing"].get("cycles", 0)) if ecus else None
-    tim = T.build(plant, longest, br.observer, baselines, br.a.clock == "lockstep") if br.observer else {}
+    tim = T.build(plant, longest, br.observer, baselines, br.cfg.clock == "lockstep") if br.observer else {}
     (br.out / "timing.json").write_text(json.dumps(tim, indent=2) + "\n")
     print_summary(br, rep, tim)
     return rep
 
 
 def print_summary(br: BusRun, rep: dict, tim: dict) -> None:
-    print(f"\n{rep['scenario']} on {rep['vehicle']}, mode {rep['mode']}, {br.a.clock} over"
+    print(f"\n{rep['scenario']} on {rep['vehicle']}, mode {rep['mode']}, {br.cfg.clock} over"
           f" {rep['bus']}: {br.outcome}")
     if tim:
         print(T.table(tim))

@@ -22,15 +22,25 @@ def logging_choice(a):
     return live(a.live) if a.live else FILES
 
 
+def run_config(a):
+    from .config import RunConfig
+    return RunConfig(scenario=a.scenario, out=a.out, vehicle=a.vehicle, mode=a.mode, tuning=a.tuning,
+                     sets=parse_sets(a.set), bus=a.bus, clock=a.clock, log=logging_choice(a),
+                     inject=tuple(a.inject or ()), baselines=a.baselines, hang_timeout_s=a.hang_timeout,
+                     start_timeout_s=a.start_timeout, time_limit_s=a.time_limit, rt=a.rt, plant_cpu=a.plant_cpu,
+                     ecu_cpu=a.ecu_cpu)
+
+
 def cmd_run(a) -> int:
-    from .runner import resolve, run_one
-    if a.bus != "inproc":
+    from .runner import run_one
+    cfg = run_config(a)
+    if not cfg.inproc:
         from .bus_run import run_bus
-        return run_bus(a)
-    setup = resolve(a.scenario, a.vehicle, a.mode, a.tuning, parse_sets(a.set))
-    log = logging_choice(a)
+        return run_bus(cfg)
+    setup = cfg.setup()
+    log = cfg.log
     t0 = time.perf_counter()
-    rep = run_one(setup, Path(a.out), log=log).report
+    rep = run_one(setup, cfg.out, log=log).report
     print(f"{setup.scenario.name} on {setup.vehicle.name}, mode {a.mode}, in-process:"
           f" {time.perf_counter() - t0:.2f} s")
     print(json.dumps({k: v for k, v in rep.items() if k != "health"}, indent=2))

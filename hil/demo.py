@@ -6,24 +6,23 @@ from pathlib import Path
 
 from ecu.calibration import MODES
 
+from .bus_run import run_bus
 from .compare import compare
+from .config import RunConfig
 from .rerun_log import FILES
 from .runner import resolve
 
-SCENARIO, VEHICLE, AMPLITUDE = "fmvss126_swd", "sedan", "steering.amplitude_deg=200"
+SCENARIO, VEHICLE, SETS = "fmvss126_swd", "sedan", {"steering.amplitude_deg": 200.0}
 
 
 def demo(out: Path) -> int:
-    from .cli import build_parser
     rt = out / "realtime"
     print(f"== 1/2: plant and ECU as two real-time processes on the auto bus -> {rt}")
-    a = build_parser().parse_args(["run", "--bus", "auto", "--clock", "realtime", "--mode", "integrated",
-                                   "--scenario", SCENARIO, "--vehicle", VEHICLE, "--set", AMPLITUDE,
-                                   "--out", str(rt)])
-    code = a.func(a)
+    code = run_bus(RunConfig(scenario=SCENARIO, vehicle=VEHICLE, mode="integrated", sets=SETS, bus="auto",
+                             clock="realtime", out=rt, log=FILES))
     cmp = out / "compare"
     print(f"\n== 2/2: every mode in one process, through the same codec -> {cmp}")
-    setups = [resolve(SCENARIO, VEHICLE, m, sets={AMPLITUDE.split("=")[0]: 200.0}) for m in MODES]
+    setups = [resolve(SCENARIO, VEHICLE, m, sets=SETS) for m in MODES]
     compare(setups, cmp, log=FILES)
     print((cmp / "compare.md").read_text())
     print(f"files: {rt} (report.json, timing.json, bus.log, truth.csv, ecu.csv, *.rrd)\n"

@@ -1,0 +1,54 @@
+"""What one closed-loop run is given: `RunConfig`, filled by `hil run` (hil/subparsers/run.py) or built in code (the
+demo). Its defaults are the command line's."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from node.lifecycle import CLOCKS
+
+from .faults import parse_injection
+from .rerun_log import FILES, Logging
+from .runner import Setup, resolve
+
+INPROC = "inproc"          # the `--bus` that runs plant and ECU in this process; any other is a node.transport spec
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    scenario: str                           # built-in name or a TOML file
+    out: Path                               # the run directory
+    vehicle: str = "sedan"
+    mode: str = "integrated"
+    tuning: str = "default"
+    sets: dict = field(default_factory=dict)    # parsed --set overrides (typedtoml.parse_sets), split on use
+    bus: str = INPROC
+    clock: str = "realtime"
+    log: Logging | None = FILES             # how the run is recorded (None: not at all)
+    # over a bus only
+    inject: tuple[str, ...] = ()            # process faults, ACTION:PROCESS@T (hil.faults)
+    baselines: bool = True                  # measure the bare baselines after the run
+    hang_timeout_s: float = 3.0             # a process silent this long is hung
+    start_timeout_s: float = 180.0          # longest wait for both processes to be ready
+    time_limit_s: float | None = None       # longest run (None: from the duration and the clock)
+    rt: bool = False                        # real-time setup in both processes
+    plant_cpu: int = 1                      # with rt: each process's CPU
+    ecu_cpu: int = 0
+    debug: bool = False                     # the processes show an error's traceback, not one line
+
+    def __post_init__(self):
+        object.__setattr__(self, "out", Path(self.out))
+        object.__setattr__(self, "sets", dict(self.sets))
+        object.__setattr__(self, "inject", tuple(self.inject))
+        if self.clock not in CLOCKS:
+            raise ValueError(f"clock: '{self.clock}' is not one of {', '.join(CLOCKS)}")
+        for text in self.inject:
+            parse_injection(text)           # a malformed one is refused before anything starts
+
+    @property
+    def inproc(self) -> bool:
+        return self.bus == INPROC
+
+    def setup(self) -> Setup:
+        """The scenario, vehicle and tuning, loaded with the overrides."""
+        return resolve(self.scenario, self.vehicle, self.mode, self.tuning, self.sets)
