@@ -43,12 +43,13 @@ class Formatter(argparse.RawDescriptionHelpFormatter):
 
 
 def bus_help(extra: tuple[str, ...] = ()) -> str:
-    """The --bus help: every form node.transport accepts (and any the command adds before them)."""
-    return "transport: " + ", ".join((*extra, *SPEC_FORMS)) + " (node/transport.py)"
+    """The --bus forms: every one node.transport accepts (and any the command adds before them)."""
+    return "one of " + ", ".join((*extra, *SPEC_FORMS)) + " (see node/transport.py)"
 
 
-def add_bus_argument(parser, default: str = DEFAULT_BUS, extra: tuple[str, ...] = (), help_: str = "") -> None:
-    parser.add_argument("--bus", default=default, help=(help_ + "; " if help_ else "") + bus_help(extra))
+def add_bus_argument(parser, default: str = DEFAULT_BUS, extra: tuple[str, ...] = (),
+                     help_: str = "the CAN bus") -> None:
+    parser.add_argument("--bus", default=default, help=f"{help_}: {bus_help(extra)}")
 
 
 def add_clock_argument(parser) -> None:

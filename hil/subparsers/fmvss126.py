@@ -1,0 +1,24 @@
+"""`python -m hil fmvss126`: the full FMVSS 126 procedure per mode (find A, then the sine-with-dwell series)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..fmvss126 import procedure
+from .common import add_common, mode_list, sets
+
+
+def add_subparser(subparsers) -> None:
+    f = subparsers.add_parser("fmvss126", help="the full FMVSS 126 procedure (find A, then the sine-with-dwell series)",
+                              description=__doc__)
+    add_common(f, scenario=False)
+    f.add_argument("--modes", default="integrated", help="the modes, comma-separated")
+    f.add_argument("--out", required=True, help="directory with one subdirectory per mode")
+    f.set_defaults(func=fmvss126_command)
+
+
+def fmvss126_command(a) -> int:
+    overrides = sets(a)
+    for m in mode_list(a.modes):
+        procedure(a.vehicle, m, Path(a.out) / m, a.tuning, overrides)
+        print((Path(a.out) / m / "fmvss126.md").read_text())
+    return 0

@@ -1,0 +1,19 @@
+"""`python -m hil view`: open a run's recording (every .rrd under DIR) in rerun's viewer, or wait for live runs."""
+from __future__ import annotations
+
+from rrlog.target import DEFAULT_LIVE
+
+
+def add_subparser(subparsers) -> None:
+    v = subparsers.add_parser("view", help="open a run's recording (every .rrd under DIR) in rerun's viewer",
+                              description=__doc__)
+    v.add_argument("dir", nargs="?", help="run or compare directory; without it, wait for --live runs")
+    v.add_argument("--web", action="store_true", help="serve the web viewer (on 127.0.0.1) instead of a window")
+    v.add_argument("--live", metavar="HOST:PORT", help=f"port to listen on for live runs (if not given: {DEFAULT_LIVE})")
+    v.add_argument("--dry-run", action="store_true", help="print the viewer's command line, do not start it")
+    v.set_defaults(func=view_command)
+
+
+def view_command(a) -> int:
+    from ..view import view
+    return view(a.dir, a.web, a.live, a.dry_run)
