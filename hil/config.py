@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from node.args import DEFAULT_CLOCK
 from node.lifecycle import CLOCKS
 
 from .faults import parse_injection
@@ -23,7 +24,7 @@ class RunConfig:
     tuning: str = "default"
     sets: dict = field(default_factory=dict)    # parsed --set overrides (typedtoml.parse_sets), split on use
     bus: str = INPROC
-    clock: str = "realtime"
+    clock: str = DEFAULT_CLOCK
     log: Logging | None = FILES             # how the run is recorded (None: not at all)
     # over a bus only
     inject: tuple[str, ...] = ()            # process faults, ACTION:PROCESS@T (hil.faults)

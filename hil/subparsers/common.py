@@ -2,8 +2,6 @@
 the runs are recorded."""
 from __future__ import annotations
 
-from typedtoml import parse_sets
-
 from rrlog.target import DEFAULT_LIVE
 
 from ..config import RunConfig
@@ -37,8 +35,3 @@ def logging_choice(a) -> Logging | None:
 def mode_list(text: str) -> list[str]:
     """--modes none,afs,...: the names, in order (resolve() says which one is unknown)."""
     return [m.strip() for m in text.split(",") if m.strip()]
-
-
-def sets(a) -> dict:
-    """The parsed --set items."""
-    return parse_sets(a.set)

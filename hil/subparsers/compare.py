@@ -4,10 +4,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from ecu.calibration import MODES
+from typedtoml import parse_sets
 
 from ..compare import compare
 from ..runner import resolve
-from .common import add_common, add_logging, logging_choice, mode_list, sets
+from .common import add_common, add_logging, logging_choice, mode_list
 
 
 def add_subparser(subparsers) -> None:
@@ -21,7 +22,7 @@ def add_subparser(subparsers) -> None:
 
 
 def compare_command(a) -> int:
-    overrides = sets(a)
+    overrides = parse_sets(a.set)
     setups = [resolve(a.scenario, a.vehicle, m, a.tuning, overrides) for m in mode_list(a.modes)]
     compare(setups, Path(a.out), log=logging_choice(a))
     print((Path(a.out) / "compare.md").read_text())

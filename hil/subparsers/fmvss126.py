@@ -3,8 +3,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from typedtoml import parse_sets
+
 from ..fmvss126 import procedure
-from .common import add_common, mode_list, sets
+from .common import add_common, mode_list
 
 
 def add_subparser(subparsers) -> None:
@@ -17,7 +19,7 @@ def add_subparser(subparsers) -> None:
 
 
 def fmvss126_command(a) -> int:
-    overrides = sets(a)
+    overrides = parse_sets(a.set)
     for m in mode_list(a.modes):
         procedure(a.vehicle, m, Path(a.out) / m, a.tuning, overrides)
         print((Path(a.out) / m / "fmvss126.md").read_text())

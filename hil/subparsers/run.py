@@ -7,10 +7,11 @@ import time
 
 from ecu.calibration import MODES
 from node.args import add_bus_argument, add_clock_argument
+from typedtoml import parse_sets
 
 from ..config import INPROC, RunConfig
 from ..runner import run_one
-from .common import add_common, add_logging, logging_choice, sets
+from .common import add_common, add_logging, logging_choice
 
 D = RunConfig                  # the defaults
 
@@ -42,10 +43,11 @@ def add_subparser(subparsers) -> None:
 
 def config(a) -> RunConfig:
     """The run the command line describes."""
-    return RunConfig(scenario=a.scenario, out=a.out, vehicle=a.vehicle, mode=a.mode, tuning=a.tuning, sets=sets(a),
-                     bus=a.bus, clock=a.clock, log=logging_choice(a), inject=tuple(a.inject or ()),
-                     baselines=a.baselines, hang_timeout_s=a.hang_timeout, start_timeout_s=a.start_timeout,
-                     time_limit_s=a.time_limit, rt=a.rt, plant_cpu=a.plant_cpu, ecu_cpu=a.ecu_cpu, debug=a.debug)
+    return RunConfig(scenario=a.scenario, out=a.out, vehicle=a.vehicle, mode=a.mode, tuning=a.tuning,
+                     sets=parse_sets(a.set), bus=a.bus, clock=a.clock, log=logging_choice(a),
+                     inject=tuple(a.inject or ()), baselines=a.baselines, hang_timeout_s=a.hang_timeout,
+                     start_timeout_s=a.start_timeout, time_limit_s=a.time_limit, rt=a.rt, plant_cpu=a.plant_cpu,
+                     ecu_cpu=a.ecu_cpu, debug=a.debug)
 
 
 def run_command(a) -> int:

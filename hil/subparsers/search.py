@@ -5,9 +5,10 @@ import json
 from pathlib import Path
 
 from ecu.calibration import MODES
+from typedtoml import parse_sets
 
 from ..search import scan
-from .common import add_common, mode_list, sets
+from .common import add_common, mode_list
 
 
 def add_subparser(subparsers) -> None:
@@ -22,7 +23,7 @@ def add_subparser(subparsers) -> None:
 
 
 def search_command(a) -> int:
-    overrides = sets(a)
+    overrides = parse_sets(a.set)
     rows = {}
     for m in mode_list(a.modes):
         r = rows[m] = scan(a.vehicle, m, a.low, a.high, a.tuning, overrides)

@@ -9,7 +9,8 @@ def add_subparser(subparsers) -> None:
                               description=__doc__)
     v.add_argument("dir", nargs="?", help="run or compare directory; without it, wait for --live runs")
     v.add_argument("--web", action="store_true", help="serve the web viewer (on 127.0.0.1) instead of a window")
-    v.add_argument("--live", metavar="HOST:PORT", help=f"port to listen on for live runs (if not given: {DEFAULT_LIVE})")
+    v.add_argument("--live", metavar="HOST:PORT",
+                   help=f"port to listen on for live runs (if not given: {DEFAULT_LIVE})")
     v.add_argument("--dry-run", action="store_true", help="print the viewer's command line, do not start it")
     v.set_defaults(func=view_command)
 
