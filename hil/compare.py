@@ -5,7 +5,7 @@ import json
 from pathlib import Path
 
 from . import figures
-from .rerun_log import FILES
+from .recording import FILES
 from .runner import Setup, run_one
 
 COLUMNS = [("yaw_rate_rms_error_dps", "yaw-rate RMS err (deg/s)", "{:.2f}"),
@@ -62,7 +62,7 @@ def figure_links(paths: list[Path], out: Path, logged: bool) -> str:
 
 
 def compare(setups: list[Setup], out: Path, a_deg: float | None = None, log=FILES) -> list[dict]:
-    """`log` (rerun_log.Logging, None for none) records each mode's run into its directory or a live viewer."""
+    """`log` (recording.Logging, None for none) records each mode's run into its directory or a live viewer."""
     out.mkdir(parents=True, exist_ok=True)
     results = [run_one(s, out / s.mode, a_deg, log) for s in setups]
     reports = [r.report for r in results]

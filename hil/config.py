@@ -9,8 +9,7 @@ from node.args import DEFAULT_CLOCK
 from node.lifecycle import CLOCKS
 
 from .faults import parse_injection
-from .rerun_log import FILES, Logging
-from .runner import Setup, resolve
+from .recording import FILES, Logging
 
 INPROC = "inproc"          # the `--bus` that runs plant and ECU in this process; any other is a node.transport spec
 
@@ -50,6 +49,7 @@ class RunConfig:
     def inproc(self) -> bool:
         return self.bus == INPROC
 
-    def setup(self) -> Setup:
-        """The scenario, vehicle and tuning, loaded with the overrides."""
+    def setup(self):
+        """The scenario, vehicle and tuning, loaded with the overrides: a hil.runner.Setup."""
+        from .runner import resolve        # the run's modules only when a run is made, not for the command line
         return resolve(self.scenario, self.vehicle, self.mode, self.tuning, self.sets)

@@ -9,7 +9,7 @@ from ecu.calibration import MODES
 from .bus_run import run_bus
 from .compare import compare
 from .config import RunConfig
-from .rerun_log import FILES
+from .recording import FILES
 from .runner import resolve
 
 SCENARIO, VEHICLE, SETS = "fmvss126_swd", "sedan", {"steering.amplitude_deg": 200.0}

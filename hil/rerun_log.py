@@ -4,38 +4,15 @@ The harness's share carries the default blueprint, the run's events and its repo
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
-from pathlib import Path
 
 from ecu.rrlog_ecu import log_rows
 from plant_sim.rrlog_plant import log_run
 from rrlog import Target
-from rrlog.target import DEFAULT_LIVE, loopback_address, viewer_listening
 from rrlog.timing import health_entities
 
+from .recording import FILES, Logging, live      # noqa: F401  (how runs are recorded, where they were)
+
 BLUEPRINT = "hil.blueprint:build"
-
-
-@dataclass(frozen=True)
-class Logging:
-    """How runs are recorded: files in each run's directory, or live to a viewer on this machine."""
-    live: str | None = None
-
-    def target(self, out: Path | None) -> Target | None:
-        if self.live:
-            return Target.new(live=self.live)
-        return None if out is None else Target.new(dir=out)
-
-
-FILES = Logging()
-
-
-def live(address: str | None = DEFAULT_LIVE) -> Logging:
-    """Live logging, once a viewer is listening at the address."""
-    address = loopback_address(address or DEFAULT_LIVE)
-    if not viewer_listening(address):
-        raise ValueError(f"no viewer listening on {address}: start one with `python -m hil view --live {address}`")
-    return Logging(address)
 
 
 def run_name(setup) -> str:

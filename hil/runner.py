@@ -63,7 +63,7 @@ class Result:
 
 
 def run_one(setup: Setup, out: Path | None = None, a_deg: float | None = None, log=None) -> Result:
-    """`log` (a rerun_log.Logging) records the run into `out` (plant.rrd, ecu.rrd, hil.rrd) or a live viewer."""
+    """`log` (a recording.Logging) records the run into `out` (plant.rrd, ecu.rrd, hil.rrd) or a live viewer."""
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         vm = write_for(setup.vehicle, out / "ecu_vehicle.toml")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from rrlog.target import DEFAULT_LIVE
 
 from ..config import RunConfig
-from ..rerun_log import FILES, Logging, live
+from ..recording import FILES, Logging, live
 
 
 def add_common(p, scenario: bool = True) -> None:

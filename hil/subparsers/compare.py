@@ -6,8 +6,6 @@ from pathlib import Path
 from ecu.calibration import MODES
 from typedtoml import parse_sets
 
-from ..compare import compare
-from ..runner import resolve
 from .common import add_common, add_logging, logging_choice, mode_list
 
 
@@ -22,6 +20,8 @@ def add_subparser(subparsers) -> None:
 
 
 def compare_command(a) -> int:
+    from ..compare import compare
+    from ..runner import resolve
     overrides = parse_sets(a.set)
     setups = [resolve(a.scenario, a.vehicle, m, a.tuning, overrides) for m in mode_list(a.modes)]
     compare(setups, Path(a.out), log=logging_choice(a))

@@ -5,7 +5,6 @@ from pathlib import Path
 
 from typedtoml import parse_sets
 
-from ..fmvss126 import procedure
 from .common import add_common, mode_list
 
 
@@ -19,6 +18,7 @@ def add_subparser(subparsers) -> None:
 
 
 def fmvss126_command(a) -> int:
+    from ..fmvss126 import procedure
     overrides = parse_sets(a.set)
     for m in mode_list(a.modes):
         procedure(a.vehicle, m, Path(a.out) / m, a.tuning, overrides)

@@ -10,7 +10,6 @@ from node.args import add_bus_argument, add_clock_argument
 from typedtoml import parse_sets
 
 from ..config import INPROC, RunConfig
-from ..runner import run_one
 from .common import add_common, add_logging, logging_choice
 
 D = RunConfig                  # the defaults
@@ -60,6 +59,7 @@ def run_command(a) -> int:
 
 def run_inproc(cfg: RunConfig) -> int:
     """The run in this process: prints the report and where the files are."""
+    from ..runner import run_one
     setup = cfg.setup()
     t0 = time.perf_counter()
     rep = run_one(setup, cfg.out, log=cfg.log).report

@@ -7,7 +7,6 @@ from pathlib import Path
 from ecu.calibration import MODES
 from typedtoml import parse_sets
 
-from ..search import scan
 from .common import add_common, mode_list
 
 
@@ -23,6 +22,7 @@ def add_subparser(subparsers) -> None:
 
 
 def search_command(a) -> int:
+    from ..search import scan
     overrides = parse_sets(a.set)
     rows = {}
     for m in mode_list(a.modes):
