@@ -127,27 +127,6 @@ def iso7401(c: dict, sc: Scenario) -> dict:
             "steady_lat_accel_mps2": float(np.mean(np.abs(c["ay_mps2"][t >= t[-1] - 1.0])))}
 
 
-# a scenario's standard: the report key of its metrics, and how they are measured
-STANDARDS = {
-    "fmvss126_swd": ("fmvss126", lambda c, sc, veh, amp, a_deg: fmvss126(c, sc, amp, a_deg)),
-    "iso3888_2": ("iso3888_2", lambda c, sc, veh, amp, a_deg: iso3888_2(c, sc, veh)),
-    "iso7401_step": ("iso7401", lambda c, sc, veh, amp, a_deg: iso7401(c, sc)),
-    "fmvss126_sis": ("fmvss126_sis", lambda c, sc, veh, amp, a_deg: {"A_deg": find_a(c)}),
-}
-
-
-def standard_metrics(c: dict, sc: Scenario, veh: Vehicle, amplitude_rad: float, a_deg: float | None) -> dict:
-    """The scenario's standard's metrics under its key; None and the reason when the run cannot give them
-    (cut short by a fault or a short duration), so the general KPIs still stand."""
-    if sc.standard not in STANDARDS:
-        return {}
-    key, measure = STANDARDS[sc.standard]
-    try:
-        return {key: measure(c, sc, veh, amplitude_rad, a_deg)}
-    except (ValueError, IndexError) as error:
-        return {key: None, f"{key}_error": str(error)}
-
-
 def find_a(c: dict) -> float:
     """FMVSS 126 A: the handwheel angle at 0.3 g of a slowly increasing steer, from a linear fit of the
     6 Hz-filtered lateral acceleration against the handwheel angle between 0.1 g and 0.375 g."""

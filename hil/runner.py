@@ -13,9 +13,9 @@ from plant_sim.derived import derive
 from plant_sim.params import Vehicle, load_vehicle
 from plant_sim.scenario import Scenario, handwheel_amplitude, load_scenario
 from plant_sim.signals import truth_columns, write_csv
-from typedtoml import split_sets
+from typedtoml import ConfigError, split_sets
 
-from . import kpi
+from . import kpi, standards
 from .calibrate import vehicle_model, write_for
 from .inproc import run_inproc
 
@@ -33,8 +33,11 @@ def resolve(scenario: str, vehicle: str, mode: str, tuning: str = "default", set
     if mode not in MODES:
         raise ValueError(f"mode: '{mode}' is not one of {', '.join(MODES)}")
     o = split_sets(sets)
-    return Setup(load_scenario(scenario, o.scenario), load_vehicle(vehicle, o.vehicle), load_tuning(tuning, o.ecu),
-                 mode)
+    sc = load_scenario(scenario, o.scenario)
+    if sc.standard not in standards.STANDARDS:
+        raise ConfigError(sc.source_file, "standard", f"unknown standard '{sc.standard}'; known: "
+                                                      f"{', '.join(standards.STANDARDS)}")
+    return Setup(sc, load_vehicle(vehicle, o.vehicle), load_tuning(tuning, o.ecu), mode)
 
 
 def write_rows(path: Path, rows: list[dict]) -> None:
@@ -53,7 +56,7 @@ def report_for(setup: Setup, cols: dict, vm: VehicleModel, a_deg: float | None =
     sc, veh = setup.scenario, setup.vehicle
     amplitude = handwheel_amplitude(sc, veh, derive(veh))
     rep = {**header(setup), "kpi": kpi.general(cols, vm, setup.tuning.reference, sc.steering.start_s)}
-    rep.update(kpi.standard_metrics(cols, sc, veh, amplitude, a_deg))
+    rep.update(standards.metrics(cols, sc, veh, amplitude, a_deg))
     return rep
 
 

@@ -22,8 +22,6 @@ from .params import HERE, Vehicle
 
 SCENARIO_DIR = HERE / "scenarios"
 
-Standard = Literal["none", "paper_sine", "fmvss126_sis", "fmvss126_swd", "iso7401_step", "iso3888_2",
-                   "ramp_steer", "split_mu_braking", "brake_in_turn", "mu_step", "straight"]
 
 
 SteerType = Literal[tuple(D.STEER_TYPES)]
@@ -103,7 +101,7 @@ class Course:
 class Scenario:
     name: str
     description: str
-    standard: Standard
+    standard: str = field(metadata=bounds(doc="the manoeuvre it is, as the harness judges it (hil.standards)"))
     duration_s: float = field(metadata=bounds(gt=0, le=600))
     speed: Speed
     steering: Steering = Steering()

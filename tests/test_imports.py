@@ -10,12 +10,14 @@ so there is a cycle only if the submodule explicitly imports back from the packa
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("ecu", "plant_sim", "dbc", "node", "hil", "bench", "typedtoml", "rrlog")
+PACKAGES = ("common", "ecu", "plant_sim", "dbc", "node", "hil", "bench", "typedtoml", "rrlog")
 
 
 def module_files(root: Path = ROOT, packages: tuple[str, ...] = PACKAGES) -> dict[str, Path]:
@@ -178,3 +180,11 @@ def test_imports_are_resolved(tmp_path):
     assert cycle in (["p.a", "p.b", "p.sub.c", "p.a"], ["p.a", "p.sub.c", "p.a"])
     g["p.sub.c"] = {"p.sub"}
     assert find_cycle(g) is None                                         # p.sub does not import c
+
+
+@pytest.mark.parametrize("module", ["plant_sim.params", "plant_sim.scenario", "plant_sim.derived", "plant_sim.layout",
+                                    "ecu.calibration", "ecu.vehicle_model", "hil.subparsers.run"])
+def test_configuration_imports_no_compiler(module):
+    """Loading parameters, scenarios or the command line compiles no physics: numba is not even imported."""
+    code = f"import sys, {module}; sys.exit('numba' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0, f"{module} imports numba"

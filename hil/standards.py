@@ -1,0 +1,83 @@
+"""The manoeuvres a scenario can name (its `standard` key), each declared once: the key its metrics have in a
+report, how they are measured from the plant's truth (hil.kpi), and the cells compare tables show of them.
+A scenario names one of these; a standard without metrics of its own is judged by the general KPIs alone.
+
+Adding a scenario type: its entry here (with its metrics in hil/kpi.py if it has any) and its TOML file in
+plant_sim/scenarios/; a new steering profile also needs its code in plant_sim/layout.py (STEER_TYPES) and
+plant_sim/driver.py.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from . import kpi
+
+
+@dataclass(frozen=True)
+class Standard:
+    name: str                                      # the scenario's `standard` value
+    description: str
+    key: str | None = None                         # the report section of its metrics
+    measure: Callable | None = None                # (cols, scenario, vehicle, amplitude_rad, a_deg) -> metrics
+    cells: tuple[tuple[str, Callable], ...] = field(default=())     # compare-table columns: (header, metrics -> text)
+
+
+def _verdict(m: dict) -> str:
+    return "pass" if m["pass"] else "FAIL"
+
+
+STANDARDS = {s.name: s for s in (
+    Standard("none", "no standard: general KPIs only"),
+    Standard("straight", "straight driving"),
+    Standard("paper_sine", "the paper's sinusoidal steering"),
+    Standard("ramp_steer", "slow ramp steer (understeer gradient)"),
+    Standard("split_mu_braking", "straight-line braking on split friction"),
+    Standard("brake_in_turn", "braking in a steady turn"),
+    Standard("mu_step", "cornering across a friction step"),
+    Standard("fmvss126_sis", "FMVSS 126 slowly increasing steer: finds A", "fmvss126_sis",
+             lambda c, sc, veh, amp, a_deg: {"A_deg": kpi.find_a(c)}),
+    Standard("fmvss126_swd", "FMVSS 126 sine with dwell", "fmvss126",
+             lambda c, sc, veh, amp, a_deg: kpi.fmvss126(c, sc, amp, a_deg),
+             (("ratio COS+1.00", lambda f: f"{f['yaw_ratio_cos_1_00']:.2f}"),
+              ("ratio COS+1.75", lambda f: f"{f['yaw_ratio_cos_1_75']:.2f}"),
+              ("lat. disp. (m)", lambda f: f"{f['lateral_displacement_m']:.2f}"),
+              ("FMVSS 126", _verdict))),
+    Standard("iso3888_2", "ISO 3888-2 obstacle avoidance (double lane change)", "iso3888_2",
+             lambda c, sc, veh, amp, a_deg: kpi.iso3888_2(c, sc, veh),
+             (("cones hit", lambda i: str(i["cones_hit"])),
+              ("path dev. RMS (m)", lambda i: f"{i['path_deviation_rms_m']:.2f}"),
+              ("ISO 3888-2", _verdict))),
+    Standard("iso7401_step", "ISO 7401 step steer", "iso7401",
+             lambda c, sc, veh, amp, a_deg: kpi.iso7401(c, sc),
+             (("response time (s)", lambda i: f"{i['yaw_rate_response_time_s']:.3f}"),
+              ("overshoot (%)", lambda i: f"{100 * i['yaw_rate_overshoot']:.1f}"))),
+)}
+
+
+def standard(name: str) -> Standard:
+    try:
+        return STANDARDS[name]
+    except KeyError:
+        raise ValueError(f"unknown standard '{name}'; known: {', '.join(STANDARDS)}") from None
+
+
+def metrics(c: dict, sc, veh, amplitude_rad: float, a_deg: float | None) -> dict:
+    """The scenario's standard's metrics under its key; None and the reason when the run cannot give them
+    (cut short by a fault or a short duration), so the general KPIs still stand."""
+    s = standard(sc.standard)
+    if s.measure is None:
+        return {}
+    try:
+        return {s.key: s.measure(c, sc, veh, amplitude_rad, a_deg)}
+    except (ValueError, IndexError) as error:
+        return {s.key: None, f"{s.key}_error": str(error)}
+
+
+def cells(rep: dict) -> list[tuple[str, str]]:
+    """(header, cell) of the report's standard; "n/a" where the run could not measure it."""
+    for s in STANDARDS.values():
+        if s.key is not None and s.key in rep and s.cells:
+            m = rep[s.key]
+            return [(head, "n/a" if m is None else cell(m)) for head, cell in s.cells]
+    return []
