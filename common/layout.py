@@ -43,10 +43,17 @@ class Field:
     wheels: bool = False
     record: bool = False
     view: View | None = None
+    signals: tuple[str, ...] = ()     # the DBC signals that carry it ("Message.Signal", '{W}' for FL, FR, ...)
 
     @property
     def slots(self) -> range:
         return range(self.offset, self.offset + self.n)
+
+    def links(self) -> list[tuple[str, str]]:
+        """(signal, slot name) for every signal that carries the field, per wheel for a per-wheel field."""
+        if not self.wheels:
+            return [(s, self.name) for s in self.signals]
+        return [(s.format(W=w.upper()), f"{self.name}_{w}") for s in self.signals for w in WHEELS]
 
     def column(self, wheel: int | None = None) -> str:
         """The CSV column of the field (of one wheel of a per-wheel field): stem, wheel, unit suffix."""
@@ -63,13 +70,13 @@ class Layout:
         self._schema = schema
 
     def add(self, name: str, si: str, doc: str = "", n: int = 1, wheels: bool = False, record: bool = False,
-            view: View | None = None) -> int:
-        """Declare the next field; returns its offset."""
+            view: View | None = None, signal: str | tuple[str, ...] = ()) -> int:
+        """Declare the next field; returns its offset. `signal`: the DBC signal(s) that carry it."""
         if name in self._by_name:
             raise ValueError(f"{self.name}: field {name!r} declared twice")
         unit(si)                                   # an unknown unit is an error here, at import
         n = N_WHEELS if wheels else n
-        f = Field(name, si, doc, self.size, n, self.name, wheels, record, view)
+        f = Field(name, si, doc, self.size, n, self.name, wheels, record, view, _signals(signal))
         self.fields.append(f)
         self._by_name[name] = f
         self.size += n
@@ -162,11 +169,16 @@ class Schema:
         return scalars + wheeled
 
 
-def value(si: str, doc: str = "", view: View | None = None, default=0.0, wheels: bool = False):
-    """A dataclass field that is a quantity: its SI unit, meaning and view in the metadata (see `fields_of`).
-    A per-wheel field holds a tuple of four."""
+def _signals(signal: str | tuple[str, ...]) -> tuple[str, ...]:
+    return (signal,) if isinstance(signal, str) else tuple(signal)
+
+
+def value(si: str, doc: str = "", view: View | None = None, default=0.0, wheels: bool = False,
+          signal: str | tuple[str, ...] = ()):
+    """A dataclass field that is a quantity: its SI unit, meaning, view and the DBC signal(s) that carry it, in
+    the metadata (see `fields_of`). A per-wheel field holds a tuple of four."""
     unit(si)
-    meta = {"unit": si, "doc": doc, "view": view, "wheels": wheels}
+    meta = {"unit": si, "doc": doc, "view": view, "wheels": wheels, "signals": _signals(signal)}
     if wheels:
         return dataclasses.field(default=(default,) * N_WHEELS, metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
@@ -180,7 +192,7 @@ def fields_of(cls) -> list[Field]:
             continue
         m = f.metadata
         out.append(Field(f.name, m["unit"], m["doc"], -1, N_WHEELS if m["wheels"] else 1, cls.__name__,
-                         m["wheels"], True, m["view"]))
+                         m["wheels"], True, m["view"], m["signals"]))
     return out
 
 

@@ -1,7 +1,7 @@
 """What crosses the ECU's boundary and what it logs, declared once, in SI units: conditioned sensor inputs in;
 actuator commands, fault flags and the cycle's log out. Each quantity carries its unit and how it shows in the
-recording (common.layout.value); ecu.csv's columns, the recording's entities and the wire table derive from these
-declarations. The log is a slotted dataclass, so a misspelt field is an error, not a silently dropped key.
+recording and which DBC signal carries it (common.layout.value); ecu.csv's columns, the recording's entities and
+the wire table (ecu.wire) derive from these declarations. The log is a slotted dataclass, so a misspelt field is an error, not a silently dropped key.
 """
 from __future__ import annotations
 
@@ -18,12 +18,13 @@ EST, REF, ERR, ACT, DEC, MOM, CMD = ("ecu/estimate", "ecu/reference", "ecu/error
 @dataclass(frozen=True)
 class Inputs:
     t: float
-    wheel_speed: tuple[float, float, float, float] = value("m/s", "wheel speeds (fl, fr, rl, rr)", wheels=True)
-    yaw_rate: float = value("rad/s", "yaw-rate sensor")
-    lat_accel: float = value("m/s^2", "lateral accelerometer (specific force, body y)")
-    long_accel: float = value("m/s^2", "longitudinal accelerometer")
-    handwheel: float = value("rad", "handwheel angle")
-    master_pressure: float = value("Pa", "master-cylinder pressure")
+    wheel_speed: tuple[float, float, float, float] = value("m/s", "wheel speeds (fl, fr, rl, rr)", wheels=True,
+                                                           signal="ESC_WheelSpeeds.WhlSpd_{W}")
+    yaw_rate: float = value("rad/s", "yaw-rate sensor", signal="ESC_Dynamics.YawRate")
+    lat_accel: float = value("m/s^2", "lateral accelerometer (specific force, body y)", signal="ESC_Dynamics.LatAccel")
+    long_accel: float = value("m/s^2", "longitudinal accelerometer", signal="ESC_Dynamics.LongAccel")
+    handwheel: float = value("rad", "handwheel angle", signal="ESC_Driver.SteeringWheelAngle")
+    master_pressure: float = value("Pa", "master-cylinder pressure", signal="ESC_Driver.MasterCylPressure")
     sensor_counter: int = 0                 # alive counter of the echoed sensor frame, echoed in the commands
     timeout: bool = False                   # a sensor frame is missing beyond its timeout
     e2e_error: bool = False                 # the latest sensor frame failed its CRC or counter check
@@ -32,11 +33,13 @@ class Inputs:
 @dataclass(frozen=True)
 class Faults:
     timeout: bool = value("-", "a sensor message is missing beyond its timeout",
-                          View("ecu/faults/timeout", "input timeout", unit="0/1"), False)
+                          View("ecu/faults/timeout", "input timeout", unit="0/1"), False,
+                          signal="ECU_Status.FaultSensorTimeout")
     e2e: bool = value("-", "a sensor frame failed its CRC or sequence check",
-                      View("ecu/faults/e2e", "E2E error", unit="0/1"), False)
+                      View("ecu/faults/e2e", "E2E error", unit="0/1"), False, signal="ECU_Status.FaultSensorE2E")
     range: bool = value("-", "a sensor value is out of range or implausible",
-                        View("ecu/faults/range", "implausible input", unit="0/1"), False)
+                        View("ecu/faults/range", "implausible input", unit="0/1"), False,
+                        signal="ECU_Status.FaultSensorRange")
 
     @property
     def any(self) -> bool:
@@ -47,19 +50,22 @@ class Faults:
 
 @dataclass(frozen=True)
 class Commands:
-    afs_cmd: float = value("rad", "corrective road-wheel angle", View(f"{CMD}/afs", "AFS angle, command"))
+    afs_cmd: float = value("rad", "corrective road-wheel angle", View(f"{CMD}/afs", "AFS angle, command"),
+                           signal="ECU_AfsCmd.AfsAngleReq")
     pressure_cmd: tuple[float, float, float, float] = value("Pa", "wheel-pressure requests", View(
-        CMD + "/pressure/{w}", "pressure request {w}"), wheels=True)
+        CMD + "/pressure/{w}", "pressure request {w}"), wheels=True, signal="ECU_BrakeCmd.PressReq_{W}")
 
 
 @dataclass(slots=True)
 class CycleLog:
     """What one ECU cycle logs besides its commands and faults (zero where a part did not run)."""
     speed_est: float = value("m/s", "vehicle speed estimate", View(f"{EST}/speed", "speed, estimate"))
-    beta_est: float = value("rad", "sideslip estimate", View(f"{EST}/sideslip", "sideslip, estimate"))
+    beta_est: float = value("rad", "sideslip estimate", View(f"{EST}/sideslip", "sideslip, estimate"),
+                            signal="ECU_Status.BetaEst")
     beta_model: float = value("rad", "single-track model's sideslip", View(f"{EST}/sideslip_model", "sideslip, model"))
     beta_rate_est: float = value("rad/s", "sideslip rate", View(f"{EST}/sideslip_rate", "sideslip rate, estimate"))
-    ref_yaw_rate: float = value("rad/s", "desired yaw rate", View(f"{REF}/yaw_rate", "yaw rate, desired"))
+    ref_yaw_rate: float = value("rad/s", "desired yaw rate", View(f"{REF}/yaw_rate", "yaw rate, desired"),
+                                signal="ECU_Status.RefYawRate")
     yaw_error: float = value("rad/s", "yaw rate minus desired", View(f"{ERR}/yaw_rate", "yaw-rate error"))
     yaw_accel_est: float = value("rad/s^2", "yaw acceleration, filtered",
                                  View(f"{EST}/yaw_accel", "yaw acceleration, estimate"))
@@ -71,11 +77,16 @@ class CycleLog:
     road_wheel_driver: float = value("rad", "driver's road-wheel angle",
                                      View(f"{REF}/road_wheel_driver", "road-wheel angle, driver"))
     afs_target: float = value("rad", "AFS angle the mode asks for", View(f"{DEC}/afs_target", "AFS target"))
-    yaw_moment: float = value("N m", "yaw moment given to the brakes", View(f"{MOM}/brakes", "yaw moment by brakes"))
-    oversteer: float = value("-", "oversteer detected", View(f"{DEC}/oversteer", "oversteer", unit="0/1"))
-    understeer: float = value("-", "understeer detected", View(f"{DEC}/understeer", "understeer", unit="0/1"))
-    afs_active: float = value("-", "the AFS intervenes", View(f"{ACT}/afs", "AFS active", unit="0/1"))
-    esp_active: float = value("-", "the ESP intervenes", View(f"{ACT}/esp", "ESP active", unit="0/1"))
+    yaw_moment: float = value("N m", "yaw moment given to the brakes", View(f"{MOM}/brakes", "yaw moment by brakes"),
+                              signal="ECU_Status.YawMomentReq")
+    oversteer: float = value("-", "oversteer detected", View(f"{DEC}/oversteer", "oversteer", unit="0/1"),
+                             signal="ECU_Status.Oversteer")
+    understeer: float = value("-", "understeer detected", View(f"{DEC}/understeer", "understeer", unit="0/1"),
+                              signal="ECU_Status.Understeer")
+    afs_active: float = value("-", "the AFS intervenes", View(f"{ACT}/afs", "AFS active", unit="0/1"),
+                              signal=("ECU_AfsCmd.AfsActive", "ECU_Status.AfsActive"))
+    esp_active: float = value("-", "the ESP intervenes", View(f"{ACT}/esp", "ESP active", unit="0/1"),
+                              signal=("ECU_AfsCmd.EspActive", "ECU_Status.EspActive"))
     afs_authority: float = value("-", "front-axle lateral authority",
                                  View(f"{DEC}/afs_authority", "front-axle authority"))
     moment_total: float = value("N m", "yaw-moment demand", View(f"{MOM}/total", "yaw moment demand"))

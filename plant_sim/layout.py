@@ -7,6 +7,8 @@ The order of the recorded fields is the order of truth.csv's columns: the scalar
 fields wheel by wheel (fl, fr, rl, rr). Each recorded field says how it shows in the recording (entity path and
 label; display units follow from its SI unit). The in-memory recording and the plant's journal hold every state.
 
+A field's `signal` names the DBC signal(s) that carry it (plant_sim.wire derives the wire table from them).
+
 Frames: the chassis position and ZYX Euler angles are in world axes, its velocity and angular velocity in body
 axes; knuckle travel is along the body z-axis (up = compression). Wheels are ordered FL, FR, RL, RR everywhere.
 Numba-free, so that configuration and its tests import no compiler.
@@ -61,7 +63,7 @@ U_PEDAL = INPUT.add("pedal_pressure", "Pa", "driver's master-cylinder pressure",
 
 # --- actuators (plant_sim/actuators): AFS; the brakes are per wheel, below ------------------------------------
 U_AFS_REQ = INPUT.add("afs_request", "rad", "superimposed road-wheel angle requested", record=True,
-                      view=View(f"{STEER}/afs_request", "AFS angle, request received"))
+                      view=View(f"{STEER}/afs_request", "AFS angle, request received"), signal="ECU_AfsCmd.AfsAngleReq")
 AFS = STATE.add("afs_angle", "rad", "superimposed road-wheel angle of the actuator", record=True,
                 view=View(f"{STEER}/afs_angle", "AFS angle, actuator"))
 
@@ -80,7 +82,7 @@ Y_SX = OUTPUT.add("slip_x", "-", "longitudinal slip", wheels=True, record=True,
 Y_SY = OUTPUT.add("slip_y", "-", "lateral slip", wheels=True, record=True, view=View(f"{WHL}/slip_y", "lateral slip {w}"))
 Y_MU = OUTPUT.add("mu", "-", "road friction under the wheel", wheels=True, record=True)
 U_PREQ = INPUT.add("brake_request", "Pa", "ESP wheel-pressure request", wheels=True, record=True,
-                   view=View(f"{WHL}/brake_request", "brake request received {w}"))
+                   view=View(f"{WHL}/brake_request", "brake request received {w}"), signal="ECU_BrakeCmd.PressReq_{W}")
 PB = STATE.add("brake_pressure", "Pa", "wheel-brake pressure", wheels=True, record=True,
                view=View(f"{WHL}/brake_pressure", "brake pressure {w}"))
 Y_TB = OUTPUT.add("brake_torque", "N m", "brake torque applied", wheels=True, record=True)
@@ -105,18 +107,25 @@ N_STATE, N_INPUT, N_OUT = STATE.size, INPUT.size, OUTPUT.size
 SEN = "plant/sensors"
 SENSORS = Layout("sensors")
 S_WHEEL_SPEED = SENSORS.add("wheel_speed", "m/s", "wheel circumferential speed at the nominal dynamic radius",
-                            wheels=True, view=View(SEN + "/wheel_speed/{w}", "wheel speed sent {w}"))
-S_YAW_RATE = SENSORS.add("yaw_rate", "rad/s", "yaw rate, body z", view=View(f"{SEN}/yaw_rate", "yaw rate sent"))
+                            wheels=True, view=View(SEN + "/wheel_speed/{w}", "wheel speed sent {w}"),
+                            signal="ESC_WheelSpeeds.WhlSpd_{W}")
+S_YAW_RATE = SENSORS.add("yaw_rate", "rad/s", "yaw rate, body z", view=View(f"{SEN}/yaw_rate", "yaw rate sent"),
+                         signal="ESC_Dynamics.YawRate")
 S_LAT_ACCEL = SENSORS.add("lat_accel", "m/s^2", "specific force at the sensor, body y (gravity included)",
-                          view=View(f"{SEN}/lat_accel", "lateral acceleration sent"))
+                          view=View(f"{SEN}/lat_accel", "lateral acceleration sent"), signal="ESC_Dynamics.LatAccel")
 S_LONG_ACCEL = SENSORS.add("long_accel", "m/s^2", "specific force at the sensor, body x",
-                           view=View(f"{SEN}/long_accel", "longitudinal acceleration sent"))
-S_HANDWHEEL = SENSORS.add("handwheel", "rad", "handwheel angle", view=View(f"{SEN}/handwheel", "handwheel sent"))
+                           view=View(f"{SEN}/long_accel", "longitudinal acceleration sent"),
+                           signal="ESC_Dynamics.LongAccel")
+S_HANDWHEEL = SENSORS.add("handwheel", "rad", "handwheel angle", view=View(f"{SEN}/handwheel", "handwheel sent"),
+                          signal="ESC_Driver.SteeringWheelAngle")
 S_HANDWHEEL_RATE = SENSORS.add("handwheel_rate", "rad/s", "handwheel rate, from the last reading",
-                               view=View(f"{SEN}/handwheel_rate", "handwheel rate sent"))
+                               view=View(f"{SEN}/handwheel_rate", "handwheel rate sent"),
+                               signal="ESC_Driver.SteeringWheelSpeed")
 S_MASTER_PRESSURE = SENSORS.add("master_pressure", "Pa", "master-cylinder pressure",
-                                view=View(f"{SEN}/master_pressure", "master pressure sent"))
-S_BRAKE_SWITCH = SENSORS.add("brake_switch", "-", "brake pedal switch: master pressure above BRAKE_SWITCH_PA")
+                                view=View(f"{SEN}/master_pressure", "master pressure sent"),
+                                signal="ESC_Driver.MasterCylPressure")
+S_BRAKE_SWITCH = SENSORS.add("brake_switch", "-", "brake pedal switch: master pressure above BRAKE_SWITCH_PA",
+                             signal="ESC_Driver.BrakePedalSwitch")
 N_SENSORS = SENSORS.size
 BRAKE_SWITCH_PA = 2e4
 

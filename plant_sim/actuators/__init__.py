@@ -1,6 +1,6 @@
 """The plant's actuators, as a list. Each module has its parameters' packing (`pack`), its dynamics (`advance`,
-compiled), what it adds to the wheels (a steer angle, a brake torque) and the command signals that drive it
-(`COMMANDS`: DBC signal, the plant input it sets, the input while commands are missing).
+compiled), what it adds to the wheels (a steer angle, a brake torque) and the inputs its command sets, with their
+values while the command is missing (`SAFE_INPUTS`; the signals that carry them are named in layout.py).
 
 Adding one: its fields in `plant_sim/layout.py`, a module here, and one line in each function below.
 """
@@ -10,7 +10,7 @@ from ..jit import njit
 from . import afs, brakes
 
 ACTUATORS = (afs, brakes)
-COMMANDS = tuple(c for a in ACTUATORS for c in a.COMMANDS)
+SAFE_INPUTS = {k: v for a in ACTUATORS for k, v in a.SAFE_INPUTS.items()}
 
 
 def pack(p, vehicle) -> None:

@@ -9,8 +9,8 @@ from common.wheels import is_front
 from .. import layout as L
 from ..jit import njit
 
-# the command that drives it: DBC signal -> the plant's input, and the input while commands are missing
-COMMANDS = (("ECU_AfsCmd.AfsAngleReq", "afs_request", 0.0),)
+# its commanded input (carried by the signal layout.py names), and that input while the command is missing
+SAFE_INPUTS = {"afs_request": 0.0}
 
 
 def pack(p, vehicle) -> None:

@@ -9,7 +9,7 @@ from common.wheels import WHEELS
 from .. import layout as L
 from ..jit import njit
 
-COMMANDS = tuple((f"ECU_BrakeCmd.PressReq_{w.upper()}", f"brake_request_{w}", 0.0) for w in WHEELS)
+SAFE_INPUTS = {f"brake_request_{w}": 0.0 for w in WHEELS}        # no ESP pressure; the pedal still brakes
 
 
 def pack(p, vehicle) -> None:
