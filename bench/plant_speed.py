@@ -7,6 +7,8 @@ import time
 
 import numpy as np
 
+from common.units import kmh_to_mps
+
 DURATION_S = 10.0
 
 
@@ -35,7 +37,7 @@ def commonroad_mb(step_s: float = 0.001, duration_s: float = 2.0) -> dict | None
     except ImportError:
         return None
     p = parameters_vehicle2()
-    x = np.array(init_mb([0.0, 0.0, 0.0, 80 / 3.6, 0.0, 0.0, 0.0], p), dtype=float)
+    x = np.array(init_mb([0.0, 0.0, 0.0, kmh_to_mps(80.0), 0.0, 0.0, 0.0], p), dtype=float)
     n = int(round(duration_s / step_s))
 
     def f(xv, u):

@@ -6,7 +6,6 @@
 """
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import matplotlib
@@ -15,7 +14,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-DEG, KMH, BAR = math.degrees(1.0), 3.6, 1e-5
+from common.units import DISPLAY  # noqa: E402
+
+DEG, KMH, BAR = DISPLAY["rad"][0], DISPLAY["m/s"][0], DISPLAY["Pa"][0]      # SI to display units
 FIGURES = ("fig8_steering_speed.png", "fig9_yaw_sideslip.png", "fig10_control_roll.png")
 
 

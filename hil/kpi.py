@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-from common.units import G
+from common.definitions import SPIN_SIDESLIP_RAD
+from common.units import G, mps_to_kmh, pa_to_bar
 from common.wheels import WHEELS
 from ecu.reference import Reference, desired_yaw_rate
 from ecu.vehicle_model import VehicleModel
@@ -40,16 +41,16 @@ def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
         "yaw_rate_rms_error_dps": math.degrees(float(np.sqrt(np.mean(err ** 2)))) if steered else None,
         "yaw_rate_max_error_dps": math.degrees(float(np.max(np.abs(err)))) if steered else None,
         "peak_sideslip_deg": math.degrees(peak_beta),
-        "speed_loss_kmh": float((c["speed_mps"][0] - c["speed_mps"][-1]) * 3.6),
-        "final_speed_kmh": float(c["speed_mps"][-1] * 3.6),
+        "speed_loss_kmh": float(mps_to_kmh(c["speed_mps"][0] - c["speed_mps"][-1])),
+        "final_speed_kmh": float(mps_to_kmh(c["speed_mps"][-1])),
         "peak_afs_deg": math.degrees(float(np.max(np.abs(afs)))) if steered else 0.0,
         "rms_afs_deg": math.degrees(float(np.sqrt(np.mean(afs ** 2)))) if steered else 0.0,
-        "peak_brake_pressure_bar": float(np.max(p) / 1e5),
-        "peak_esp_request_bar": float(np.max(esp_p) / 1e5),
+        "peak_brake_pressure_bar": float(pa_to_bar(np.max(p))),
+        "peak_esp_request_bar": float(pa_to_bar(np.max(esp_p))),
         "brake_energy_kj": float(np.sum(np.abs(tb * om)) * dt / 1e3),
         "peak_lat_accel_mps2": float(np.max(np.abs(c["ay_mps2"]))),
         "peak_roll_deg": math.degrees(float(np.max(np.abs(c["roll_rad"])))),
-        "spun": peak_beta > math.radians(30),
+        "spun": peak_beta > SPIN_SIDESLIP_RAD,
     }
 
 
@@ -106,7 +107,7 @@ def iso3888_2(c: dict, sc: Scenario, veh: Vehicle) -> dict:
     inside = (c["x_m"] >= x0) & (c["x_m"] <= end)
     dev = c["y_m"][inside] - np.interp(c["x_m"][inside], line[:, 0], line[:, 1])
     done = bool(np.max(c["x_m"]) >= end)
-    entry = float(np.interp(x0, c["x_m"], c["speed_mps"]) * 3.6) if done else float("nan")
+    entry = float(mps_to_kmh(np.interp(x0, c["x_m"], c["speed_mps"]))) if done else float("nan")
     return {"cones_hit": len(hits), "cones": hits, "path_deviation_rms_m": float(np.sqrt(np.mean(dev ** 2))),
             "path_deviation_max_m": float(np.max(np.abs(dev))), "entry_speed_kmh": entry, "completed": done,
             "pass": bool(done and not hits)}
