@@ -48,6 +48,7 @@ class BusObserver:
         self.last_seen: dict[str, float] = {}
         self.sim_time = -1.0
         self.sim_first: float | None = None
+        self.sim_ended = False            # the plant said it finished (SimRunning = 0)
         self.watching = True
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bus-log", daemon=True)
@@ -93,6 +94,7 @@ class BusObserver:
         if accepted == TIME_FRAME:
             v = self.parser.values(TIME_FRAME)
             self.sim_time = v["SimTime"]
+            self.sim_ended = self.sim_ended or not v["SimRunning"]
             self.watching = self.watching and bool(v["SimRunning"])
             if self.sim_first is None:
                 self.sim_first = self.sim_time

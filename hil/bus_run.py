@@ -231,10 +231,11 @@ class BusRun:
 
     def watch_hangs(self) -> None:
         """A process silent on the bus for the hang timeout is killed; the ECU only while the plant talks (a
-        silent plant leaves the ECU nothing to answer)."""
+        silent plant leaves the ECU nothing to answer), the plant only until it said it finished (it then writes
+        its files without a frame; the run's time limit still bounds it)."""
         limit = self.cfg.hang_timeout_s
         plant_silent = self.observer.silent_for("PLANT", self.plant.started_at)
-        if self.plant.alive() and plant_silent > limit:
+        if self.plant.alive() and plant_silent > limit and not self.observer.sim_ended:
             self.kill_hung(self.plant, limit)
             return
         ecu = self.ecu

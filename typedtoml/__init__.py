@@ -43,7 +43,7 @@ def resolve(name_or_path: str | Path, directory: Path, what: str, relative_to: P
     p = Path(name_or_path)
     if relative_to is not None and not p.is_absolute() and (p.suffix == ".toml" or len(p.parts) > 1):
         p = relative_to / p
-    if p.suffix == ".toml" or p.exists() or len(p.parts) > 1:
+    if p.suffix == ".toml" or len(p.parts) > 1:
         if not p.exists():
             raise ConfigError(p, "", f"{what} file not found")
         return p

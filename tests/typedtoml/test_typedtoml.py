@@ -300,9 +300,6 @@ def test_resolve_an_unknown_builtin_lists_the_known_ones(builtins):
     assert "no built-in car 'gamma'; known: alpha, beta" in str(caught.value)
 
 
-@pytest.mark.xfail(strict=True, reason="source bug: resolve() takes a bare name for a path when something of that "
-                                       "name exists in the working folder (e.g. an output folder named after the "
-                                       "vehicle), against its docstring")
 def test_a_bare_name_is_a_builtin_even_when_the_working_folder_has_that_name(builtins, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "alpha").mkdir()                # e.g. `--out alpha` of an earlier run
