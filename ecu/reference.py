@@ -19,13 +19,15 @@ class Reference:
     min_speed_kmh: float = field(default=10.0, metadata=bounds(ge=0, doc="no control below this speed"))
 
 
-def desired_yaw_rate(road_wheel_rad: float, speed_mps: float, vm: VehicleModel, ref: Reference) -> float:
-    """r_d = v delta / (L + K_us v^2), limited to |r_d| <= f mu g / v."""
+def desired_yaw_rate(road_wheel_rad: float, speed_mps: float, vm: VehicleModel, ref: Reference,
+                     friction: float | None = None) -> float:
+    """r_d = v delta / (L + K_us v^2), limited to |r_d| <= f mu g / v; mu is `friction`, else the calibration's."""
     v = max(speed_mps, 0.1)
     r_lin = v * road_wheel_rad / (vm.wheelbase_m + vm.understeer_gradient_s2pm * v * v)
-    bound = ref.yaw_bound_factor * ref.friction * G / v
+    mu = ref.friction if friction is None else friction
+    bound = ref.yaw_bound_factor * mu * G / v
     return max(-bound, min(bound, r_lin))
 
 
-def sideslip_bound(ref: Reference) -> float:
-    return math.atan(ref.sideslip_bound_factor * ref.friction * G)
+def sideslip_bound(ref: Reference, friction: float | None = None) -> float:
+    return math.atan(ref.sideslip_bound_factor * (ref.friction if friction is None else friction) * G)

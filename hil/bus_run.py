@@ -288,7 +288,7 @@ class BusRun:
 
     def report(self, cols: dict | None, plant: dict | None, ecus: list[dict]) -> dict:
         if cols is not None and cols["time_s"].size > 1:
-            rep = report_for(self.setup, cols, self.vm)
+            rep = report_for(self.setup, cols, self.vm, self.cfg.fmvss_a_deg)
         else:                                   # the plant left no journal, or a single row
             rep = {**header(self.setup), "kpi": None}
         rep["bus"] = self.observer.description if self.observer else None

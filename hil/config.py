@@ -25,6 +25,7 @@ class RunConfig:
     bus: str = INPROC
     clock: str = DEFAULT_CLOCK
     log: Logging | None = FILES             # how the run is recorded (None: not at all)
+    fmvss_a_deg: float | None = None        # FMVSS 126's A, for a sine with dwell's lateral-displacement verdict
     # over a bus only
     inject: tuple[str, ...] = ()            # process faults, ACTION:PROCESS@T (hil.faults)
     baselines: bool = True                  # measure the bare baselines after the run
@@ -44,6 +45,8 @@ class RunConfig:
             raise ValueError(f"clock: '{self.clock}' is not one of {', '.join(CLOCKS)}")
         for text in self.inject:
             parse_injection(text)           # a malformed one is refused before anything starts
+        if self.fmvss_a_deg is not None and not 0 < self.fmvss_a_deg < 300:
+            raise ValueError(f"--fmvss-a: A is a handwheel angle in degrees, 0 < A < 300, got {self.fmvss_a_deg}")
 
     @property
     def inproc(self) -> bool:

@@ -39,9 +39,10 @@ def procedure(vehicle: str, mode: str, out: Path, tuning: str = "default", sets:
         f = rep["fmvss126"]
         if f is None:
             raise ValueError(f"FMVSS 126 at {amp:.1f} deg: {rep['fmvss126_error']} (is duration_s set too short?)")
-        runs.append({"amplitude_deg": amp, "amplitude_A": amp / a, **{k: f[k] for k in (
-            "yaw_ratio_cos_1_00", "yaw_ratio_cos_1_75", "lateral_displacement_m", "lateral_required", "pass")},
-            "peak_sideslip_deg": rep["kpi"]["peak_sideslip_deg"], "speed_loss_kmh": rep["kpi"]["speed_loss_kmh"]})
+        runs.append({"amplitude_deg": amp, "amplitude_A": amp / a, **{k: f.get(k) for k in (
+            "yaw_ratio_cos_1_00", "yaw_ratio_cos_1_75", "lateral_displacement_m", "lateral_required", "pass",
+            "fail_reason")}, "peak_sideslip_deg": rep["kpi"]["peak_sideslip_deg"],
+            "speed_loss_kmh": rep["kpi"]["speed_loss_kmh"]})
     result = {"vehicle": vehicle, "mode": mode, "A_deg": a, "runs": runs, "pass": all(r["pass"] for r in runs)}
     (out / "fmvss126.json").write_text(json.dumps(result, indent=2) + "\n")
     (out / "fmvss126.md").write_text(markdown(result))
@@ -54,6 +55,10 @@ def markdown(r: dict) -> str:
              "| amplitude (deg) | (A) | ratio COS+1.00 | ratio COS+1.75 | lat. disp. (m) | peak sideslip (deg) | verdict |",
              "|---|---|---|---|---|---|---|"]
     for x in r["runs"]:
+        if x["fail_reason"]:                     # cut short (a rollover): no ratios, the verdict and why
+            lines.append(f"| {x['amplitude_deg']:.1f} | {x['amplitude_A']:.1f} | - | - | - |"
+                         f" {x['peak_sideslip_deg']:.1f} | FAIL: {x['fail_reason']} |")
+            continue
         lat = f"{x['lateral_displacement_m']:.2f}" + ("" if x["lateral_required"] else " (n/a)")
         lines.append(f"| {x['amplitude_deg']:.1f} | {x['amplitude_A']:.1f} | {x['yaw_ratio_cos_1_00']:.2f} |"
                      f" {x['yaw_ratio_cos_1_75']:.2f} | {lat} | {x['peak_sideslip_deg']:.1f} |"

@@ -1,13 +1,15 @@
 """KPIs of a closed-loop run, from the plant's truth (not from what the ECU believes), and each standard's own
-metrics. The yaw-rate reference is eq. 15 with the same friction bound as the ECU's, evaluated on the true speed
-and the driver's handwheel, so it is the same for every mode."""
+metrics. The yaw-rate reference is eq. 15 with the friction bound of the road the car is on (the mean of the four
+wheels' true friction), evaluated on the true speed and the driver's handwheel, so it is the same for every mode
+and honest on any road; the ECU's own reference, with the friction it assumes, is in ecu.csv. Spin, moving and
+rollover are defined once (common.definitions)."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
 
-from common.definitions import SPIN_SIDESLIP_RAD
+from common.definitions import MOVING_SPEED_MPS, ROLLOVER_ROLL_RAD, SPIN_SIDESLIP_RAD
 from common.units import G, mps_to_kmh, pa_to_bar
 from common.wheels import WHEELS
 from ecu.reference import Reference, desired_yaw_rate
@@ -16,13 +18,24 @@ from plant_sim import course
 from plant_sim.params import Vehicle
 from plant_sim.scenario import Scenario
 
-from .filters import lowpass_zero_phase
+from .filters import fmvss126_filter
 
+
+def road_friction(c: dict) -> np.ndarray:
+    """The true friction at the car: the mean of its four wheels' road friction, per sample."""
+    return np.mean([c[f"mu_{w}"] for w in WHEELS], axis=0)
 
 
 def reference_yaw_rate(c: dict, vm: VehicleModel, ref: Reference) -> np.ndarray:
     delta = c["handwheel_rad"] / vm.steering_ratio
-    return np.array([desired_yaw_rate(d, v, vm, ref) for d, v in zip(delta, c["speed_mps"])])
+    return np.array([desired_yaw_rate(d, v, vm, ref, mu)
+                     for d, v, mu in zip(delta, c["speed_mps"], road_friction(c))])
+
+
+def rollover(c: dict) -> dict:
+    """Whether and when the body rolled beyond the rollover limit (the plant ends a run there)."""
+    over = np.flatnonzero(np.abs(c["roll_rad"]) > ROLLOVER_ROLL_RAD)
+    return {"rolled_over": bool(over.size), "time_s": float(c["time_s"][over[0]]) if over.size else None}
 
 
 def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
@@ -30,13 +43,14 @@ def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
     sel = t >= start_s
     steered = bool(sel.any())                       # False when the run ended before the steering began
     err = (c["yaw_rate_radps"] - reference_yaw_rate(c, vm, ref))[sel]
+    moving = c["speed_mps"] > MOVING_SPEED_MPS
     p = np.column_stack([c[f"brake_pressure_{w}_pa"] for w in WHEELS])
     tb = np.column_stack([c[f"brake_torque_{w}_nm"] for w in WHEELS])
     om = np.column_stack([c[f"omega_{w}_radps"] for w in WHEELS])
     esp_p = np.column_stack([c[f"brake_request_{w}_pa"] for w in WHEELS])
     dt = t[1] - t[0]
     afs = c["afs_angle_rad"][sel]
-    peak_beta = float(np.max(np.abs(c["sideslip_rad"])))
+    peak_beta = float(np.max(np.abs(c["sideslip_rad"][moving]), initial=0.0))
     return {
         "yaw_rate_rms_error_dps": math.degrees(float(np.sqrt(np.mean(err ** 2)))) if steered else None,
         "yaw_rate_max_error_dps": math.degrees(float(np.max(np.abs(err)))) if steered else None,
@@ -51,6 +65,7 @@ def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
         "peak_lat_accel_mps2": float(np.max(np.abs(c["ay_mps2"]))),
         "peak_roll_deg": math.degrees(float(np.max(np.abs(c["roll_rad"])))),
         "spun": peak_beta > SPIN_SIDESLIP_RAD,
+        "rolled_over": rollover(c)["rolled_over"],
     }
 
 
@@ -67,12 +82,14 @@ def fmvss126(c: dict, sc: Scenario, amplitude_rad: float, a_deg: float | None) -
 
     As FMVSS 126 S5.2 defines them: the peak is the first yaw-rate peak after the handwheel changes sign (the
     dwell's direction), and the ratios compare the yaw rate in that same direction at COS + 1.00 s and + 1.75 s.
-    Yaw rate filtered at 6 Hz (zero phase)."""
+    The yaw rate is filtered as S7.9.3 prescribes (12-pole phaseless Butterworth, 6 Hz). The lateral displacement
+    is required (>= 1.83 m) on runs of 5 A and more: without A (`a_deg` None) it is not evaluated, and a stable
+    run's overall verdict is not either (`pass` None); an unstable run fails whatever A."""
     t = c["time_s"]
     dt = t[1] - t[0]
     s = sc.steering
     dwell_sign = -1.0 if amplitude_rad >= 0 else 1.0
-    yr = lowpass_zero_phase(c["yaw_rate_radps"], 6.0, dt) * dwell_sign
+    yr = fmvss126_filter(c["yaw_rate_radps"], dt) * dwell_sign
     bos, cos = swd_times(sc, amplitude_rad)
     if t[-1] < cos + 1.75:
         raise ValueError(f"the run ended at {t[-1]:.2f} s, before COS + 1.75 s = {cos + 1.75:.2f} s "
@@ -88,16 +105,24 @@ def fmvss126(c: dict, sc: Scenario, amplitude_rad: float, a_deg: float | None) -
     dy = np.interp(bos + 1.07, t, c["y_m"]) - np.interp(bos, t, c["y_m"])
     lateral = float((-math.sin(yaw0) * dx + math.cos(yaw0) * dy) * -dwell_sign)
     amp_deg = math.degrees(abs(amplitude_rad))
-    needs_lat = a_deg is not None and amp_deg >= 5 * a_deg - 1e-9
-    stable = r1 <= 0.35 and r175 <= 0.20
-    responsive = (lateral >= 1.83) if needs_lat else True
-    return {"amplitude_deg": amp_deg, "bos_s": bos, "cos_s": cos, "peak_yaw_rate_dps": math.degrees(peak),
-            "yaw_ratio_cos_1_00": r1, "yaw_ratio_cos_1_75": r175, "lateral_displacement_m": lateral,
-            "lateral_required": needs_lat, "stable": stable, "responsive": responsive,
-            "pass": bool(stable and responsive)}
+    stable = bool(r1 <= 0.35 and r175 <= 0.20)
+    if a_deg is None:            # unstable fails whatever A; stable needs the lateral requirement too
+        needs_lat, responsive, verdict = None, None, (False if not stable else None)
+        lat_note = "not evaluated: A unknown (give --fmvss-a DEG, or run the full procedure)"
+    else:
+        needs_lat = amp_deg >= 5 * a_deg - 1e-9
+        responsive = bool(lateral >= 1.83) if needs_lat else None
+        verdict = bool(stable and (responsive or not needs_lat))
+        lat_note = f"required at {amp_deg / a_deg:.2f} A" if needs_lat else f"not required at {amp_deg / a_deg:.2f} A"
+    return {"amplitude_deg": amp_deg, "A_deg": a_deg, "bos_s": bos, "cos_s": cos,
+            "peak_yaw_rate_dps": math.degrees(peak), "yaw_ratio_cos_1_00": r1, "yaw_ratio_cos_1_75": r175,
+            "lateral_displacement_m": lateral, "lateral_required": needs_lat, "lateral_requirement": lat_note,
+            "stable": stable, "responsive": responsive, "pass": verdict}
 
 
 def iso3888_2(c: dict, sc: Scenario, veh: Vehicle) -> dict:
+    """Pass: the course completed through every gate (the CG between each pair of cones) without touching a
+    cone with the body's footprint."""
     b = veh.spec.body
     x0 = sc.course.start_x_m
     traj = np.column_stack([c["x_m"], c["y_m"], c["yaw_rad"]])
@@ -107,10 +132,12 @@ def iso3888_2(c: dict, sc: Scenario, veh: Vehicle) -> dict:
     inside = (c["x_m"] >= x0) & (c["x_m"] <= end)
     dev = c["y_m"][inside] - np.interp(c["x_m"][inside], line[:, 0], line[:, 1])
     done = bool(np.max(c["x_m"]) >= end)
+    missed = course.gates_missed(traj, b.width_m, x0)
     entry = float(mps_to_kmh(np.interp(x0, c["x_m"], c["speed_mps"]))) if done else float("nan")
-    return {"cones_hit": len(hits), "cones": hits, "path_deviation_rms_m": float(np.sqrt(np.mean(dev ** 2))),
+    return {"cones_hit": len(hits), "cones": hits, "gates_missed": missed,
+            "path_deviation_rms_m": float(np.sqrt(np.mean(dev ** 2))),
             "path_deviation_max_m": float(np.max(np.abs(dev))), "entry_speed_kmh": entry, "completed": done,
-            "pass": bool(done and not hits)}
+            "pass": bool(done and not hits and not missed)}
 
 
 def iso7401(c: dict, sc: Scenario) -> dict:
@@ -132,10 +159,10 @@ def find_a(c: dict) -> float:
     """FMVSS 126 A: the handwheel angle at 0.3 g of a slowly increasing steer, from a linear fit of the
     6 Hz-filtered lateral acceleration against the handwheel angle between 0.1 g and 0.375 g."""
     dt = c["time_s"][1] - c["time_s"][0]
-    ay = lowpass_zero_phase(c["ay_mps2"], 6.0, dt)
+    ay = fmvss126_filter(c["ay_mps2"], dt)
     hw = np.degrees(c["handwheel_rad"])
     sel = (ay >= 0.1 * G) & (ay <= 0.375 * G) & (hw > 0)
-    if sel.sum() < 10:
-        raise ValueError("slowly increasing steer never reached 0.375 g; cannot determine A")
+    if np.max(ay) < 0.375 * G or sel.sum() < 10:
+        raise ValueError(f"slowly increasing steer reached {np.max(ay) / G:.3f} g, not 0.375 g; cannot determine A")
     k, b = np.polyfit(hw[sel], ay[sel], 1)
     return float((0.3 * G - b) / k)

@@ -57,6 +57,9 @@ def report_for(setup: Setup, cols: dict, vm: VehicleModel, a_deg: float | None =
     amplitude = handwheel_amplitude(sc, veh, derive(veh))
     rep = {**header(setup), "kpi": kpi.general(cols, vm, setup.tuning.reference, sc.steering.start_s)}
     rep.update(standards.metrics(cols, sc, veh, amplitude, a_deg))
+    rep["rollover"] = kpi.rollover(cols)
+    if rep["rollover"]["rolled_over"]:
+        standards.fail_all(rep, f"rolled over at t = {rep['rollover']['time_s']:.2f} s")
     return rep
 
 

@@ -24,7 +24,8 @@ class Standard:
 
 
 def _verdict(m: dict) -> str:
-    return "pass" if m["pass"] else "FAIL"
+    """pass, FAIL, or n/e: not evaluated (FMVSS 126 without A)."""
+    return {True: "pass", False: "FAIL", None: "n/e"}[m["pass"]]
 
 
 STANDARDS = {s.name: s for s in (
@@ -74,10 +75,34 @@ def metrics(c: dict, sc, veh, amplitude_rad: float, a_deg: float | None) -> dict
         return {s.key: None, f"{s.key}_error": str(error)}
 
 
+def fail_all(rep: dict, reason: str) -> None:
+    """Every verdict of the report's standard fails, with the reason (a rollover, say): also one the run could
+    not measure."""
+    for s in STANDARDS.values():
+        if s.key in rep and s.cells:
+            rep[s.key] = {**(rep[s.key] or {}), "pass": False, "fail_reason": reason}
+
+
+def verdict(rep: dict) -> bool | None:
+    """The report's standard's verdict: True, False, or None (no verdict: not measured, or not evaluated)."""
+    for s in STANDARDS.values():
+        if s.key in rep and isinstance(rep[s.key], dict) and "pass" in rep[s.key]:
+            return rep[s.key]["pass"]
+    return None
+
+
 def cells(rep: dict) -> list[tuple[str, str]]:
     """(header, cell) of the report's standard; "n/a" where the run could not measure it."""
     for s in STANDARDS.values():
         if s.key is not None and s.key in rep and s.cells:
             m = rep[s.key]
-            return [(head, "n/a" if m is None else cell(m)) for head, cell in s.cells]
+            return [(head, _cell(cell, m)) for head, cell in s.cells]
     return []
+
+
+def _cell(cell, m: dict | None) -> str:
+    try:
+        return "n/a" if m is None else cell(m)
+    except KeyError:                   # a run cut short keeps only its verdict and the reason
+        return "n/a"
+

@@ -125,3 +125,26 @@ def cones_hit(traj: np.ndarray, width_m: float, length_m: float, front_m: float,
                   & (np.abs(lat) <= width_m / 2 + CONE_RADIUS_M))
         hit.update(np.flatnonzero(inside).tolist())
     return sorted(hit)
+
+
+def gates(width_m: float, x0_m: float) -> list[tuple[float, float, float]]:
+    """The course's gates: (x, right cone y, left cone y) at the start, middle and end of each lane."""
+    cs = cones(width_m, x0_m)
+    return [(float(cs[k, 0]), float(cs[k, 1]), float(cs[k + 1, 1])) for k in range(0, len(cs), 2)]
+
+
+def gates_missed(traj: np.ndarray, width_m: float, x0_m: float) -> list[int]:
+    """Indices of the gates the CG did not pass between (or never reached) along a trajectory (n x 2 or more:
+    x, y, ...): where it first crosses a gate's x, its y must lie between the gate's cones."""
+    x, y = traj[:, 0], traj[:, 1]
+    missed = []
+    for i, (gx, y_right, y_left) in enumerate(gates(width_m, x0_m)):
+        after = np.flatnonzero(x >= gx)
+        if not after.size:
+            missed.append(i)
+            continue
+        k = int(after[0])
+        yk = y[k] if k == 0 else y[k - 1] + (y[k] - y[k - 1]) * (gx - x[k - 1]) / (x[k] - x[k - 1])
+        if not y_right < yk < y_left:
+            missed.append(i)
+    return missed

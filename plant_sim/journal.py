@@ -63,8 +63,3 @@ def read_journal(path: str | Path) -> Recording:
 
     return Recording(part(0, 1)[:, 0].copy(), part(cut[0], cut[1]), part(cut[1], cut[2]), part(cut[2], WIDTH),
                      float(dt))
-
-
-def trimmed(rec: Recording, n: int) -> Recording:
-    """The first n rows of a recording (a run that stopped early)."""
-    return Recording(rec.t[:n].copy(), rec.x[:n].copy(), rec.y[:n].copy(), rec.u[:n].copy(), rec.dt)

@@ -37,3 +37,7 @@ class Recording:
     y: np.ndarray
     u: np.ndarray
     dt: float
+
+    def head(self, n: int) -> "Recording":
+        """The first n rows (a run that stopped early)."""
+        return Recording(self.t[:n].copy(), self.x[:n].copy(), self.y[:n].copy(), self.u[:n].copy(), self.dt)

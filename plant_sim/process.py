@@ -36,7 +36,7 @@ from node.transport import send_frame
 from rrlog import Target, recorder_for
 
 from .frames import PlantFrames
-from .journal import Journal, filled_rows, trimmed
+from .journal import Journal, filled_rows
 from .params import Vehicle
 from .rrlog_plant import PlantLog
 from .scenario import Scenario
@@ -209,6 +209,9 @@ class PlantProcess(Node):
             self.journal.sync(self.run_)
 
     def ended_as(self) -> str:
+        if self.run_.rolled_over_s is not None:
+            self.log.event(self.run_.rolled_over_s, f"plant: rolled over at t = {self.run_.rolled_over_s:.2f} s",
+                           "WARN")
         return "finished" if self.run_.done else f"stopped ({self.stop.reason})"
 
     # --- on the way out --------------------------------------------------------------------------------------
@@ -223,7 +226,7 @@ class PlantProcess(Node):
         if self.cfg.out is not None:
             if self.journal is not None:
                 self.journal.close()
-            rec = trimmed(self.run_.rec, filled_rows(self.run_))
+            rec = self.run_.rec.head(filled_rows(self.run_))
             write_csv(self.cfg.out / "truth.csv", truth_columns(rec))
             self.write_status(self.cfg.out / "plant.json")
         print(f"plant: {self.exit} at t = {self.run_.t:.3f} s", flush=True)
@@ -236,6 +239,7 @@ class PlantProcess(Node):
                       "wait_s": stats(self.waits), "missed_periods": self.missed_periods}
         return {"node": "PLANT", "bus": self.description, "clock": self.cfg.clock, "t0": self.t0,
                 "exit": self.exit, "sim_time_s": self.run_.t, "steps": self.run_.k,
+                "rolled_over_s": self.run_.rolled_over_s,
                 "rows": filled_rows(self.run_), "lag_s": self.lag_s, "timing": timing,
                 "end_to_end_s": stats(self.latency.values), "unanswered": self.latency.unanswered,
                 "health": self.frames.parser.health(), "tx_errors": self.tx_errors, "rx_errors": self.rx.errors,

@@ -1,11 +1,14 @@
 """Open-loop simulation: the driver and the plant stepped together in one compiled loop.
 
 `run_chunk` is the shared compiled kernel: the in-process closed loop calls it for one ECU period at a time
-with the actuator requests held, the open-loop run calls it once for the whole manoeuvre.
+with the actuator requests held, the open-loop run calls it once for the whole manoeuvre. A run ends early when
+the body rolls over (common.definitions): at the first recorded sample beyond the limit, which the recording keeps.
 """
 from __future__ import annotations
 
 import numpy as np
+
+from common.definitions import ROLLOVER_ROLL_RAD
 
 from . import layout as L
 from .driver import driver_step, new_driver_state
@@ -21,11 +24,13 @@ from .scenario import Prepared, Scenario, load_scenario, prepare
 @njit(cache=True)
 def run_chunk(x, xn, ring, ds, u, p, road, d, path, h, k0, n, every, rec_x, rec_y, rec_u, ws, y):
     """Steps k0 .. k0+n-1 (time k*h). The driver writes u's driver inputs; the actuator requests in u are held.
-    Every `every` steps the state at the step's start, its signals and the inputs are recorded at row k/every."""
+    Every `every` steps the state at the step's start, its signals and the inputs are recorded at row k/every.
+    Returns the steps taken: fewer than n when a recorded state had rolled over (that step is the last)."""
     nrec = rec_x.shape[0]
     for k in range(k0, k0 + n):
         driver_step(ds, x, k * h, h, d, path, u)
         step(x, ring, u, p, road, h, xn, y, ws)
+        over = False
         if k % every == 0:
             r = k // every
             if r < nrec:
@@ -35,8 +40,12 @@ def run_chunk(x, xn, ring, ds, u, p, road, d, path, h, k0, n, every, rec_x, rec_
                     rec_y[r, j] = y[j]
                 for j in range(L.N_INPUT):
                     rec_u[r, j] = u[j]
+            over = abs(x[L.ROLL]) > ROLLOVER_ROLL_RAD
         for j in range(L.N_STATE):
             x[j] = xn[j]
+        if over:
+            return k - k0 + 1
+    return n
 
 
 class Run:
@@ -67,15 +76,21 @@ class Run:
         self.rec = Recording(np.arange(nrec) * self.every * step_s, np.zeros((nrec, L.N_STATE)),
                              np.zeros((nrec, L.N_OUT)), np.zeros((nrec, L.N_INPUT)), self.every * step_s)
         self.k = 0
+        self.rolled_over_s: float | None = None        # when the body rolled over (the run then ends)
 
     def advance(self, n: int) -> None:
         n = min(n, self.n_steps - self.k)
         if n <= 0:
             return
         pr = self.prep
-        run_chunk(self.x, self.xn, self.ring, self.ds, self.u, self.p, pr.road, pr.driver, pr.path, self.h, self.k, n,
-                  self.every, self.rec.x, self.rec.y, self.rec.u, self.ws, self.y)
-        self.k += n
+        done = run_chunk(self.x, self.xn, self.ring, self.ds, self.u, self.p, pr.road, pr.driver, pr.path, self.h,
+                         self.k, n, self.every, self.rec.x, self.rec.y, self.rec.u, self.ws, self.y)
+        self.k += done
+        if done < n:
+            rows = (self.k + self.every - 1) // self.every
+            self.rolled_over_s = float(self.rec.t[rows - 1])
+            self.n_steps = self.k
+            self.rec = self.rec.head(rows)
 
     @property
     def done(self) -> bool:

@@ -86,7 +86,7 @@ def test_integrated_passes_fmvss126_at_every_amplitude(vehicle, tmp_path):
 def test_without_control_the_vehicles_fail_fmvss126(vehicle, tmp_path):
     r = procedure(vehicle, "none", tmp_path)
     assert not r["pass"]
-    assert any(run["yaw_ratio_cos_1_00"] > 0.35 for run in r["runs"])
+    assert any(run["fail_reason"] or run["yaw_ratio_cos_1_00"] > 0.35 for run in r["runs"])
 
 
 def test_compare_cli_writes_table(tmp_path):

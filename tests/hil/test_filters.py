@@ -2,14 +2,15 @@
 
 The first tests check what any zero-phase low-pass at that cut-off must do, whatever its order: unit DC gain, no
 lag (a ramp and a sine's peaks come through where they were, the impulse response is symmetric), the pass band
-kept, the cut-off attenuated, five times the cut-off nearly gone. The last ones check the current design, a
-second-order Butterworth run forward and backward, against the Butterworth magnitude it is built from."""
+kept, the cut-off attenuated, five times the cut-off nearly gone. The last ones check the standard's design, a
+12-pole phaseless Butterworth (6th order forward and backward), against the Butterworth magnitude it is built
+from."""
 import math
 
 import numpy as np
 import pytest
 
-from hil.filters import lowpass_zero_phase
+from hil.filters import fmvss126_filter, lowpass_zero_phase
 
 FC = 6.0                      # Hz, FMVSS 126
 STEPS = [0.001, 0.01]         # the plant's step and the 100 Hz of the recorded signals
@@ -53,7 +54,7 @@ def test_impulse_response_is_symmetric(dt):
     assert int(np.argmax(h)) == k0
     left, right = h[k0 - 1::-1][:1000], h[k0 + 1:][:1000]
     assert np.max(np.abs(left - right)) < 1e-9 * h[k0]
-    assert h.sum() == pytest.approx(1.0, abs=1e-9)
+    assert h.sum() == pytest.approx(1.0, abs=1e-7)      # unit DC gain, to the precision of a 12-pole IIR
 
 
 @pytest.mark.parametrize("dt", STEPS)
@@ -100,7 +101,7 @@ def test_linear_and_time_invariant_in_the_interior():
                        atol=1e-9)
 
 
-# --- the current design: second-order Butterworth, forward and backward -----------------------------------------
+# --- the standard's design: 12-pole phaseless Butterworth (6th order each way) ----------------------------------
 
 def butterworth_gain(f_hz: float, dt: float, order: int) -> float:
     """|H| of a digital Butterworth low-pass from the bilinear transform with the cut-off pre-warped:
@@ -110,12 +111,21 @@ def butterworth_gain(f_hz: float, dt: float, order: int) -> float:
 
 
 @pytest.mark.parametrize("dt", STEPS)
-@pytest.mark.parametrize("multiple", [0.25, 0.5, 1.0, 2.0, 3.0, 5.0])
-def test_second_order_forward_backward_gain_is_the_square_of_butterworth(dt, multiple):
-    """Forward and backward: the gain squared, the phase cancelled. At the cut-off 0.5 (-6 dB in amplitude,
-    a quarter of the power); at 5 fc 1/(1 + 5^4) in the analog limit."""
+@pytest.mark.parametrize("multiple", [0.25, 0.5, 1.0, 1.5, 2.0])
+def test_forward_backward_gain_is_the_square_of_a_sixth_order_butterworth(dt, multiple):
+    """Forward and backward: the gain squared, the phase cancelled. At the cut-off 0.5 (-6 dB in amplitude);
+    twice the cut-off 1/(1 + 2^12) ~ 2.4e-4."""
     f = multiple * FC
     gain, _ = sine_response(f, dt)
-    assert gain == pytest.approx(butterworth_gain(f, dt, order=2) ** 2, rel=1e-4, abs=1e-7)
+    assert gain == pytest.approx(butterworth_gain(f, dt, order=6) ** 2, rel=1e-3, abs=1e-7)
     if multiple == 1.0:
-        assert gain == pytest.approx(0.5, rel=1e-4)
+        assert gain == pytest.approx(0.5, rel=1e-3)
+
+
+def test_the_fmvss126_filter_is_the_standards():
+    """12 poles at 6 Hz: the filter the standard names, on the recorded 100 Hz signals."""
+    t = np.arange(0.0, 20.0, 0.01)
+    x = np.sin(2 * math.pi * 2.0 * t) + np.sin(2 * math.pi * 15.0 * t)
+    y = fmvss126_filter(x, 0.01)
+    mid = slice(500, 1500)
+    assert np.max(np.abs(y[mid] - np.sin(2 * math.pi * 2.0 * t[mid]))) < 2e-3

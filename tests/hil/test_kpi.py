@@ -38,6 +38,7 @@ def columns(t: np.ndarray, **given: np.ndarray) -> dict:
     for w in WHEELS:
         for what in ("brake_pressure_{}_pa", "brake_torque_{}_nm", "omega_{}_radps", "brake_request_{}_pa"):
             c[what.format(w)] = np.zeros_like(t)
+        c[f"mu_{w}"] = np.ones_like(t)                      # a dry road
     c["time_s"] = t
     c.update(given)
     return c
@@ -74,11 +75,12 @@ def test_yaw_rate_equal_to_the_reference_gives_zero_error(steered):
 
 
 def test_a_constant_offset_is_the_rms_and_the_max_error(steered):
+    """On a road of friction 0.8 the reference is bounded by the road's friction, whatever the ECU assumes."""
     t, hw, v = steered
-    ref = Reference(friction=0.8)
-    r = reference(hw, v, ref) + 0.02
+    r = reference(hw, v, Reference(friction=0.8)) + 0.02
     r[t < 1.0] += 5.0                                                       # before the steering: not counted
-    k = general(columns(t, handwheel_rad=hw, speed_mps=v, yaw_rate_radps=r), VM, ref, start_s=1.0)
+    road = {f"mu_{w}": np.full_like(t, 0.8) for w in WHEELS}
+    k = general(columns(t, handwheel_rad=hw, speed_mps=v, yaw_rate_radps=r, **road), VM, Reference(), start_s=1.0)
     assert k["yaw_rate_rms_error_dps"] == pytest.approx(math.degrees(0.02), rel=1e-9)
     assert k["yaw_rate_max_error_dps"] == pytest.approx(math.degrees(0.02), rel=1e-9)
 
@@ -201,7 +203,9 @@ def test_yaw_rate_ratios_of_a_hand_built_trace(swd, amplitude_deg, ratio_at_1s):
     assert min(abs(want_1 - 0.35), abs(want_175 - 0.20)) > 0.02            # clearly on one side
     assert got["stable"] is stable and stable is (ratio_at_1s < 0.35)
     assert (got["bos_s"], got["cos_s"]) == (bos, cos)
-    assert got["lateral_required"] is False and got["responsive"] is True and got["pass"] is stable
+    # without A the lateral requirement is not evaluated: a stable run has no verdict, an unstable one fails
+    assert got["lateral_required"] is None and got["responsive"] is None
+    assert got["pass"] is (None if stable else False)
 
 
 def settled_yaw(t):
@@ -230,8 +234,10 @@ def test_lateral_displacement_is_required_from_five_a_only(swd):
     assert got["lateral_displacement_m"] == pytest.approx(0.0, abs=1e-9)
     assert got["lateral_required"] and got["stable"] and not got["responsive"] and not got["pass"]
     below = fmvss126(swd_run(swd, settled_yaw, 149.0), swd, math.radians(149.0), a_deg=30.0)
-    assert not below["lateral_required"] and below["responsive"] and below["pass"]
-    assert not fmvss126(straight, swd, math.radians(150.0), a_deg=None)["lateral_required"]
+    assert below["lateral_required"] is False and below["responsive"] is None and below["pass"] is True
+    unknown = fmvss126(straight, swd, math.radians(150.0), a_deg=None)
+    assert unknown["lateral_required"] is None and unknown["pass"] is None and "not evaluated" in unknown[
+        "lateral_requirement"]
 
 
 def test_a_run_shorter_than_cos_plus_1_75_is_refused(swd):
@@ -336,9 +342,6 @@ def test_a_line_through_a_cone_hits_it(dlc):
     assert set(entry_left) <= set(got["cones"]) and len(entry_left) == 3 and not got["pass"]
 
 
-@pytest.mark.xfail(strict=True, reason="source bug: hil.kpi.iso3888_2 passes a run that drives straight past the "
-                                       "offset lane, since it only counts cones hit; ISO 3888-2 requires driving "
-                                       "through every lane")
 def test_driving_straight_past_the_offset_lane_does_not_pass(dlc):
     sc, veh = dlc
     x = np.arange(0.0, sc.course.start_x_m + course.COURSE_LENGTH_M + 30.0, 0.05)
@@ -376,9 +379,46 @@ def test_find_a_refuses_a_steer_that_never_reaches_0_1_g():
         find_a(slow_steer(lambda hw: np.minimum(0.1 * hw, 0.09 * G)))
 
 
-@pytest.mark.xfail(strict=True, reason="source bug: hil.kpi.find_a says 'never reached 0.375 g' but only checks for "
-                                       "ten samples between 0.1 g and 0.375 g, so a steer that saturates at 0.12 g "
-                                       "gets an A extrapolated to 0.3 g it never reached")
 def test_find_a_refuses_a_steer_that_never_reaches_0_375_g():
-    with pytest.raises(ValueError, match="never reached 0.375 g"):
+    with pytest.raises(ValueError, match="reached 0.120 g, not 0.375 g"):
         find_a(slow_steer(lambda hw: np.minimum(0.1 * hw, 0.12 * G)))
+
+
+# --- the corrections: true friction, moving, spin, rollover ---------------------------------------------------
+
+def test_the_reference_is_bounded_by_the_true_friction_where_the_car_is(steered):
+    """A road whose friction falls from 1.0 to 0.3 at 3 s: a yaw rate equal to eq. 15 bounded by each sample's
+    friction has no error, whatever friction the ECU's calibration assumes; against the dry bound it would."""
+    t, hw, v = steered
+    mu = np.where(t < 3.0, 1.0, 0.3)
+    r = np.array([reference(h, s, Reference(friction=m)) for h, s, m in zip(hw, v, mu)])
+    road = {f"mu_{w}": mu for w in WHEELS}
+    k = general(columns(t, handwheel_rad=hw, speed_mps=v, yaw_rate_radps=r, **road), VM, Reference(), start_s=1.0)
+    assert k["yaw_rate_rms_error_dps"] == pytest.approx(0.0, abs=1e-9)
+    dry = general(columns(t, handwheel_rad=hw, speed_mps=v, yaw_rate_radps=r), VM, Reference(), start_s=1.0)
+    assert dry["yaw_rate_max_error_dps"] > 5.0                          # the 1.0 bound is far above what 0.3 gives
+
+
+def test_peak_sideslip_counts_only_while_the_car_moves():
+    t = np.round(np.arange(0.0, 4.0, 0.01), 10)
+    v = np.where(t < 3.0, 15.0, 0.2)                                    # stopped at the end
+    beta = np.where(t < 3.0, math.radians(5.0) * np.sin(t), math.pi)   # 180 deg at standstill
+    k = general(columns(t, speed_mps=v, sideslip_rad=beta), VM, Reference(), start_s=0.5)
+    assert k["peak_sideslip_deg"] == pytest.approx(5.0, rel=1e-3) and not k["spun"]
+
+
+@pytest.mark.parametrize("peak_deg,speed,spun", [(21.0, 10.0, True), (19.0, 10.0, False), (25.0, 2.0, False)])
+def test_one_spin_definition(peak_deg, speed, spun):
+    """Spun: beyond 20 deg of sideslip while moving faster than 3 m/s (common.definitions)."""
+    t = np.round(np.arange(0.0, 3.0, 0.01), 10)
+    beta = math.radians(peak_deg) * np.sin(math.pi * t / 3.0)
+    k = general(columns(t, speed_mps=np.full_like(t, speed), sideslip_rad=beta), VM, Reference(), start_s=0.5)
+    assert k["spun"] is spun
+
+
+def test_rollover_is_the_first_sample_beyond_the_limit():
+    from hil.kpi import rollover
+    t = np.round(np.arange(0.0, 3.0, 0.01), 10)
+    roll = np.radians(np.minimum(30.0 * t, 75.0))                       # passes 60 deg at 2.0 s
+    assert rollover(columns(t, roll_rad=roll)) == {"rolled_over": True, "time_s": pytest.approx(2.01)}
+    assert rollover(columns(t, roll_rad=np.radians(np.full_like(t, 59.0))))["rolled_over"] is False
