@@ -1,14 +1,14 @@
-"""Command line of the harness: run one closed loop, compare modes, the FMVSS 126 procedure, the ISO 3888-2
-speed search, view a recording, and the demo."""
+"""Command line of the harness: run one closed loop, compare modes, run a campaign, the FMVSS 126 procedure, the
+ISO 3888-2 speed search, view a recording, and the demo."""
 from __future__ import annotations
 
 import argparse
 
 from node.args import Formatter, add_debug_argument, run_command
 
-from .subparsers import compare, demo, fmvss126, run, search, view
+from .subparsers import campaign, compare, demo, fmvss126, run, search, view
 
-SUBCOMMANDS = (run, compare, fmvss126, search, view, demo)
+SUBCOMMANDS = (run, compare, campaign, fmvss126, search, view, demo)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -5,8 +5,9 @@ import json
 from pathlib import Path
 
 from . import figures, standards
+from .batch import run_batch
 from .recording import FILES
-from .runner import Setup, run_one
+from .runner import Setup
 
 COLUMNS = [("yaw_rate_rms_error_dps", "yaw-rate RMS err (deg/s)", "{:.2f}"),
            ("yaw_rate_max_error_dps", "max err (deg/s)", "{:.1f}"),
@@ -39,14 +40,17 @@ def figure_links(paths: list[Path], out: Path, logged: bool) -> str:
     return "\n".join(lines)
 
 
-def compare(setups: list[Setup], out: Path, a_deg: float | None = None, log=FILES) -> list[dict]:
-    """`log` (recording.Logging, None for none) records each mode's run into its directory or a live viewer."""
+def compare(setups: list[Setup], out: Path, a_deg: float | None = None, log=FILES,
+            workers: int | None = None) -> list[dict]:
+    """`log` (recording.Logging, None for none) records each mode's run into its directory or a live viewer; the
+    modes run on `workers` processes (default: every core)."""
     out.mkdir(parents=True, exist_ok=True)
-    results = [run_one(s, out / s.mode, a_deg, log) for s in setups]
-    reports = [r.report for r in results]
+    results = run_batch(setups, [out / s.mode for s in setups], a_deg, log, keep=True, workers=workers,
+                        what="modes")
+    reports = [r["report"] for r in results]
     s0 = setups[0]
     title = f"{s0.scenario.name} on {s0.vehicle.name}"
-    pngs = figures.write([(s.mode, r.truth, r.ecu) for s, r in zip(setups, results)], title, out)
+    pngs = figures.write([(s.mode, r["truth"], r["ecu"]) for s, r in zip(setups, results)], title, out)
     logged = log is not None and not log.live
     (out / "compare.md").write_text(markdown(reports, title) + figure_links(pngs, out, logged))
     (out / "compare.json").write_text(json.dumps(reports, indent=2) + "\n")

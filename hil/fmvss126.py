@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .batch import run_batch
 from .runner import resolve, run_one
 
 
@@ -28,14 +29,18 @@ def find_a(vehicle: str, mode: str, tuning: str, sets: dict, out: Path | None) -
     return rep["fmvss126_sis"]["A_deg"]
 
 
-def procedure(vehicle: str, mode: str, out: Path, tuning: str = "default", sets: dict | None = None) -> dict:
+def procedure(vehicle: str, mode: str, out: Path, tuning: str = "default", sets: dict | None = None,
+              workers: int | None = None) -> dict:
     sets = dict(sets or {})
     out.mkdir(parents=True, exist_ok=True)
     a = find_a(vehicle, mode, tuning, sets, out / "sis")
     runs = []
-    for amp in amplitudes(a):
-        setup = resolve("fmvss126_swd", vehicle, mode, tuning, {**sets, "steering.amplitude_deg": amp})
-        rep = run_one(setup, out / f"swd_{amp:.1f}", a).report
+    amps = amplitudes(a)
+    setups = [resolve("fmvss126_swd", vehicle, mode, tuning, {**sets, "steering.amplitude_deg": amp}) for amp in amps]
+    results = run_batch(setups, [out / f"swd_{amp:.1f}" for amp in amps], a, workers=workers,
+                        what=f"sine-with-dwell runs ({mode})")
+    for amp, res in zip(amps, results):
+        rep = res["report"]
         f = rep["fmvss126"]
         if f is None:
             raise ValueError(f"FMVSS 126 at {amp:.1f} deg: {rep['fmvss126_error']} (is duration_s set too short?)")

@@ -7,6 +7,7 @@ plant (and its driver) integrate. Over a bus in lock-step the order is the same,
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 from ecu.calibration import Tuning
@@ -28,7 +29,13 @@ class ClosedLoop:
     health: dict = field(default_factory=dict)
 
 
-def run_inproc(scenario: Scenario, vehicle: Vehicle, mode: str, vm: VehicleModel, tuning: Tuning) -> ClosedLoop:
+class RunTimeLimit(RuntimeError):
+    """A run that took longer than its wall-clock limit (a campaign's time limit per run)."""
+
+
+def run_inproc(scenario: Scenario, vehicle: Vehicle, mode: str, vm: VehicleModel, tuning: Tuning,
+               deadline: float | None = None) -> ClosedLoop:
+    """`deadline`: a time.monotonic() the run must end by, else RunTimeLimit."""
     run = Run(scenario, vehicle)
     every = int(round(tuning.period_s / run.h))
     if abs(every * run.h - tuning.period_s) > 1e-12:
@@ -47,5 +54,7 @@ def run_inproc(scenario: Scenario, vehicle: Vehicle, mode: str, vm: VehicleModel
         plant.apply_requests(run.u, t)
         loop.ecu_rows.append(ecu_row(t, out))
         run.advance(every)
+        if deadline is not None and time.monotonic() > deadline:
+            raise RunTimeLimit(f"over its time limit at t = {run.t:.2f} s of {scenario.duration_s:g} s")
     loop.health = {"ecu": ecu.parser.health(), "plant": plant.parser.health()}
     return loop

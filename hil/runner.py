@@ -70,14 +70,16 @@ class Result:
     ecu: list[dict]
 
 
-def run_one(setup: Setup, out: Path | None = None, a_deg: float | None = None, log=None) -> Result:
-    """`log` (a recording.Logging) records the run into `out` (plant.rrd, ecu.rrd, hil.rrd) or a live viewer."""
+def run_one(setup: Setup, out: Path | None = None, a_deg: float | None = None, log=None,
+            deadline: float | None = None) -> Result:
+    """`log` (a recording.Logging) records the run into `out` (plant.rrd, ecu.rrd, hil.rrd) or a live viewer;
+    `deadline` (time.monotonic()) bounds its wall time (inproc.RunTimeLimit)."""
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         vm = write_for(setup.vehicle, out / "ecu_vehicle.toml")
     else:
         vm = vehicle_model(setup.vehicle)
-    loop = run_inproc(setup.scenario, setup.vehicle, setup.mode, vm, setup.tuning)
+    loop = run_inproc(setup.scenario, setup.vehicle, setup.mode, vm, setup.tuning, deadline)
     cols = truth_columns(loop.run.rec)
     rep = report_for(setup, cols, vm, a_deg)
     rep["health"] = loop.health

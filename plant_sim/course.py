@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from scipy.linalg import solveh_banded
 
 CONE_RADIUS_M = 0.1
 
@@ -83,12 +84,13 @@ def _reference_line(width_m, x0_m, margin_m, x_end_m, spacing_m) -> np.ndarray:
 
 
 def _box_qp(lo: np.ndarray, hi: np.ndarray, iterations: int = 200) -> np.ndarray:
-    """Minimise |D2 y|^2 subject to lo <= y <= hi by an active-set method on the bounds."""
+    """Minimise |D2 y|^2 subject to lo <= y <= hi by an active-set method on the bounds.
+
+    H = D2^T D2 is pentadiagonal, and so is its block on any subset of free points, so each solve is a banded
+    Cholesky (LAPACK pbsv) and each product elementwise: no threaded BLAS, so the line is the same bit for bit on
+    any machine, whatever its number of cores."""
     n = lo.size
-    d2 = np.zeros((n - 2, n))
-    for i in range(n - 2):
-        d2[i, i:i + 3] = (1.0, -2.0, 1.0)
-    H = d2.T @ d2
+    band = _band(n)
     fixed = np.isclose(lo, hi)
     y = np.clip(np.zeros(n), lo, hi)
     at = np.where(fixed, lo, np.nan)
@@ -96,19 +98,50 @@ def _box_qp(lo: np.ndarray, hi: np.ndarray, iterations: int = 200) -> np.ndarray
         free = np.isnan(at)
         y = np.where(free, 0.0, at)
         if free.any():
-            hf = H[np.ix_(free, free)] + 1e-12 * np.eye(int(free.sum()))
-            y[free] = np.linalg.solve(hf, -H[np.ix_(free, ~free)] @ y[~free])
+            y[free] = solveh_banded(_free_band(band, np.flatnonzero(free)), -_apply_h(y)[free])
         low, high = free & (y < lo - 1e-12), free & (y > hi + 1e-12)
         if low.any() or high.any():
             worst = np.argmax(np.where(free, np.maximum(lo - y, y - hi), -np.inf))
             at[worst] = lo[worst] if y[worst] < lo[worst] else hi[worst]
             continue
-        grad = H @ y                      # release a bound whose multiplier has the wrong sign
+        grad = _apply_h(y)                # release a bound whose multiplier has the wrong sign
         release = ~free & ~fixed & (((at == lo) & (grad < -1e-12)) | ((at == hi) & (grad > 1e-12)))
         if not release.any():
             return y
         at[np.argmax(np.where(release, np.abs(grad), -np.inf))] = np.nan
     return y
+
+
+def _band(n: int) -> np.ndarray:
+    """H = D2^T D2 in upper banded form: band[d, i] = H[i, i + d] for d = 0, 1, 2."""
+    band = np.zeros((3, n))
+    stencil = (1.0, -2.0, 1.0)
+    for r in range(n - 2):                # each row of D2 adds its stencil's outer product
+        for a in range(3):
+            for b in range(a, 3):
+                band[b - a, r + a] += stencil[a] * stencil[b]
+    return band
+
+
+def _free_band(band: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """The block of H on the points idx (sorted), in solveh_banded's upper form, with a tiny ridge."""
+    m = idx.size
+    ab = np.zeros((3, m))
+    ab[2] = band[0, idx] + 1e-12
+    for d in (1, 2):
+        gap = idx[d:] - idx[:-d]          # the original distance of points d apart in the block
+        ab[2 - d, d:] = np.where(gap <= 2, band[np.minimum(gap, 2), idx[:-d]], 0.0)
+    return ab
+
+
+def _apply_h(y: np.ndarray) -> np.ndarray:
+    """H y = D2^T (D2 y), elementwise."""
+    z = y[:-2] - 2.0 * y[1:-1] + y[2:]
+    out = np.zeros_like(y)
+    out[:-2] += z
+    out[1:-1] -= 2.0 * z
+    out[2:] += z
+    return out
 
 
 def cones_hit(traj: np.ndarray, width_m: float, length_m: float, front_m: float, x0_m: float) -> list[int]:

@@ -35,14 +35,7 @@ class SensorCluster:
         """The reading at state x and inputs u, laid out by `layout.SENSORS`; `dt` since the last one."""
         evaluate(x, u, self.p, self.road, self._ws, self._y)
         c = self.cfg
-        vb, wb = x[L.U:L.U + 3], x[L.P:L.P + 3]
-        vdot, wdot = self._y[L.Y_VDOT:L.Y_VDOT + 3], self._y[L.Y_WDOT:L.Y_WDOT + 3]
-        rho = np.asarray(c.imu_position_m)
-        acc = vdot + np.cross(wb, vb) + np.cross(wdot, rho) + np.cross(wb, np.cross(wb, rho))
-        g = self.p[L.P_G]
-        pitch, roll = x[L.PITCH], x[L.ROLL]
-        gb = -g * np.array([-math.sin(pitch), math.cos(pitch) * math.sin(roll), math.cos(pitch) * math.cos(roll)])
-        f = acc - gb                                                   # specific force
+        f = specific_force(x, self._y, c.imu_position_m, self.p[L.P_G])
         wheels = x[L.OMEGA:L.OMEGA + 4] * self.radii
         hw = u[L.U_HANDWHEEL]
         rate = 0.0 if self._hw_prev is None else (hw - self._hw_prev) / dt
@@ -50,7 +43,7 @@ class SensorCluster:
         n = self.rng.standard_normal(7) if self._noisy else np.zeros(7)
         out = np.empty(L.N_SENSORS)
         out[L.S_WHEEL_SPEED:L.S_WHEEL_SPEED + 4] = np.maximum(wheels + c.wheel_speed_noise_mps * n[0], 0.0)
-        out[L.S_YAW_RATE] = _q(wb[2] + c.yaw_rate_bias_radps + c.yaw_rate_noise_radps * n[1],
+        out[L.S_YAW_RATE] = _q(x[L.R] + c.yaw_rate_bias_radps + c.yaw_rate_noise_radps * n[1],
                                c.yaw_rate_resolution_radps)
         out[L.S_LAT_ACCEL] = _q(f[1] + c.lat_accel_bias_mps2 + c.accel_noise_mps2 * n[2], c.accel_resolution_mps2)
         out[L.S_LONG_ACCEL] = _q(f[0] + c.accel_noise_mps2 * n[3], c.accel_resolution_mps2)
@@ -66,6 +59,21 @@ class SensorCluster:
         c = self.cfg
         return any(v > 0 for v in (c.wheel_speed_noise_mps, c.yaw_rate_noise_radps, c.accel_noise_mps2,
                                    c.handwheel_noise_rad, c.pressure_noise_pa))
+
+
+def cross(a, b) -> tuple[float, float, float]:
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+def specific_force(x: np.ndarray, y: np.ndarray, rho, g: float) -> tuple[float, float, float]:
+    """What an accelerometer at rho (body axes from the CG) reads: the point's acceleration
+    v' + w x v + w' x rho + w x (w x rho), minus gravity, in body axes (scalar arithmetic: a few microseconds)."""
+    vb, wb = x[L.U:L.U + 3].tolist(), x[L.P:L.P + 3].tolist()
+    vdot, wdot = y[L.Y_VDOT:L.Y_VDOT + 3].tolist(), y[L.Y_WDOT:L.Y_WDOT + 3].tolist()
+    c1, c2, c3 = cross(wb, vb), cross(wdot, rho), cross(wb, cross(wb, rho))
+    pitch, roll = float(x[L.PITCH]), float(x[L.ROLL])
+    gb = (-g * -math.sin(pitch), -g * (math.cos(pitch) * math.sin(roll)), -g * (math.cos(pitch) * math.cos(roll)))
+    return tuple(vdot[k] + c1[k] + c2[k] + c3[k] - gb[k] for k in range(3))
 
 
 def _q(value: float, resolution: float) -> float:

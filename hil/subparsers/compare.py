@@ -15,6 +15,7 @@ def add_subparser(subparsers) -> None:
     add_common(c)
     c.add_argument("--modes", default=",".join(MODES), help="the modes, comma-separated")
     c.add_argument("--out", required=True, help="directory for compare.md, compare.json and one per mode")
+    c.add_argument("--workers", type=int, help="processes to run on (default: every core)")
     add_logging(c)
     c.set_defaults(func=compare_command)
 
@@ -24,7 +25,7 @@ def compare_command(a) -> int:
     from ..runner import resolve
     overrides = parse_sets(a.set)
     setups = [resolve(a.scenario, a.vehicle, m, a.tuning, overrides) for m in mode_list(a.modes)]
-    compare(setups, Path(a.out), log=logging_choice(a))
+    compare(setups, Path(a.out), log=logging_choice(a), workers=a.workers)
     print((Path(a.out) / "compare.md").read_text())
     print(f"wrote {a.out}/compare.md, compare.json and one directory per mode")
     return 0

@@ -14,6 +14,7 @@ def add_subparser(subparsers) -> None:
     add_common(f, scenario=False)
     f.add_argument("--modes", default="integrated", help="the modes, comma-separated")
     f.add_argument("--out", required=True, help="directory with one subdirectory per mode")
+    f.add_argument("--workers", type=int, help="processes to run on (default: every core)")
     f.set_defaults(func=fmvss126_command)
 
 
@@ -21,6 +22,6 @@ def fmvss126_command(a) -> int:
     from ..fmvss126 import procedure
     overrides = parse_sets(a.set)
     for m in mode_list(a.modes):
-        procedure(a.vehicle, m, Path(a.out) / m, a.tuning, overrides)
+        procedure(a.vehicle, m, Path(a.out) / m, a.tuning, overrides, a.workers)
         print((Path(a.out) / m / "fmvss126.md").read_text())
     return 0

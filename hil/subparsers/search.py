@@ -18,15 +18,15 @@ def add_subparser(subparsers) -> None:
     s.add_argument("--low", type=float, default=40.0, help="lowest entry speed, km/h")
     s.add_argument("--high", type=float, default=90.0, help="highest entry speed, km/h")
     s.add_argument("--out", help="directory for iso3888_2_speed.json (default: print only)")
+    s.add_argument("--workers", type=int, help="processes to run on (default: every core)")
     s.set_defaults(func=search_command)
 
 
 def search_command(a) -> int:
     from ..search import scan
     overrides = parse_sets(a.set)
-    rows = {}
-    for m in mode_list(a.modes):
-        r = rows[m] = scan(a.vehicle, m, a.low, a.high, a.tuning, overrides)
+    rows = scan(a.vehicle, mode_list(a.modes), a.low, a.high, a.tuning, overrides, a.workers)
+    for m, r in rows.items():
         best = "none" if r["max_pass_kmh"] is None else f"{r['max_pass_kmh']:.0f} km/h"
         print(f"{m:11s} highest pass {best:9s} ({len(r['passed_kmh'])} of {int(a.high - a.low) + 1} speeds pass)")
     if a.out:

@@ -1,0 +1,46 @@
+"""Campaign throughput: campaigns/standard.toml serially (one process), on the local pool and on a local Dask
+cluster of the same number of workers, in the same run; and the per-run overhead (start-up, loading, writing:
+the workers' time that is not spent inside the runs themselves)."""
+from __future__ import annotations
+
+import csv
+import math
+import time
+from pathlib import Path
+
+from hil.campaign.engine import default_workers
+from hil.campaign.run import CampaignConfig, run_campaign
+
+SPEC = Path("campaigns") / "standard.toml"
+OUT = Path("runs") / "bench_campaign"
+
+
+def one(name: str, workers: int, engine: str = "local") -> dict:
+    out = OUT / name
+    start = time.monotonic()
+    code = run_campaign(CampaignConfig(SPEC, out, workers, engine), log=lambda *a: None)
+    wall = time.monotonic() - start
+    if code != 0:
+        raise RuntimeError(f"campaign ({name}) ended with {code}")
+    with open(out / "timing.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    run_s = sum(float(r["run_s"]) for r in rows if not math.isnan(float(r["run_s"])))
+    return {"runs": len(rows), "wall_s": wall, "rate": len(rows) / wall, "run_s": run_s,
+            "overhead": (workers * wall - run_s) / run_s, "workers": workers}
+
+
+def run(bench) -> None:
+    n = default_workers()
+    serial = one("serial", 1)
+    pool = one("pool", n)
+    dask = one("dask", n, "dask")
+    print(f"standard campaign, {serial['runs']} runs: serial {serial['wall_s']:.1f} s, pool of {n}"
+          f" {pool['wall_s']:.1f} s, Dask {dask['wall_s']:.1f} s")
+    bench.add("campaign standard.toml, serial", serial["rate"], "runs/s")
+    bench.add(f"campaign standard.toml, local pool of {n}", pool["rate"], "runs/s", serial["rate"], "serial")
+    bench.add(f"campaign standard.toml, Dask local cluster of {n}", dask["rate"], "runs/s", pool["rate"],
+              "local pool")
+    bench.add("campaign standard.toml, whole campaign on the pool", pool["wall_s"], "s")
+    for name, r in (("serial", serial), ("pool", pool), ("Dask", dask)):
+        bench.add(f"campaign per-run overhead, {name}", 100 * r["overhead"], "% of a run's time",
+                  note="(workers x wall - time inside the runs) / time inside the runs")
