@@ -29,8 +29,30 @@ def one(name: str, workers: int, engine: str = "local") -> dict:
             "overhead": (workers * wall - run_s) / run_s, "workers": workers}
 
 
+def _busy(n: int) -> int:
+    s = 0
+    for i in range(n):
+        s += i * i
+    return s
+
+
+def parallel_baseline(workers: int, units: int = 8, n: int = 4_000_000) -> float:
+    """How much faster `workers` independent CPU-bound processes get through the same work than one: the
+    machine's own ceiling for any pool (on a shared VM often well below the number of cores)."""
+    import multiprocessing
+    ctx = multiprocessing.get_context("fork")
+    times = []
+    for k in (1, workers):
+        start = time.monotonic()
+        with ctx.Pool(k) as pool:
+            pool.map(_busy, [n] * units, chunksize=1)
+        times.append(time.monotonic() - start)
+    return times[0] / times[1]
+
+
 def run(bench) -> None:
     n = default_workers()
+    ceiling = parallel_baseline(n)
     serial = one("serial", 1)
     pool = one("pool", n)
     dask = one("dask", n, "dask")
@@ -38,6 +60,8 @@ def run(bench) -> None:
           f" {pool['wall_s']:.1f} s, Dask {dask['wall_s']:.1f} s")
     bench.add("campaign standard.toml, serial", serial["rate"], "runs/s")
     bench.add(f"campaign standard.toml, local pool of {n}", pool["rate"], "runs/s", serial["rate"], "serial")
+    bench.add(f"{n} CPU-bound processes against one (the machine's ceiling)", ceiling, "x",
+              note="pure-Python loops in a fork pool, measured in the same run")
     bench.add(f"campaign standard.toml, Dask local cluster of {n}", dask["rate"], "runs/s", pool["rate"],
               "local pool")
     bench.add("campaign standard.toml, whole campaign on the pool", pool["wall_s"], "s")

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from . import figures, standards
 from .batch import run_batch
+from .fmt import num
 from .recording import FILES
 from .runner import Setup
 
@@ -20,7 +21,7 @@ COLUMNS = [("yaw_rate_rms_error_dps", "yaw-rate RMS err (deg/s)", "{:.2f}"),
 
 
 def kpi_cell(value, fmt: str) -> str:
-    return "n/a" if value is None else fmt.format(value)
+    return num(value, fmt, none="n/a")
 
 
 def markdown(reports: list[dict], title: str) -> str:

@@ -9,6 +9,7 @@ import json
 from pathlib import Path
 
 from .batch import run_batch
+from .fmt import num
 from .runner import resolve, run_one
 
 
@@ -64,8 +65,8 @@ def markdown(r: dict) -> str:
             lines.append(f"| {x['amplitude_deg']:.1f} | {x['amplitude_A']:.1f} | - | - | - |"
                          f" {x['peak_sideslip_deg']:.1f} | FAIL: {x['fail_reason']} |")
             continue
-        lat = f"{x['lateral_displacement_m']:.2f}" + ("" if x["lateral_required"] else " (n/a)")
-        lines.append(f"| {x['amplitude_deg']:.1f} | {x['amplitude_A']:.1f} | {x['yaw_ratio_cos_1_00']:.2f} |"
-                     f" {x['yaw_ratio_cos_1_75']:.2f} | {lat} | {x['peak_sideslip_deg']:.1f} |"
+        lat = num(x["lateral_displacement_m"]) + ("" if x["lateral_required"] else " (n/a)")
+        lines.append(f"| {x['amplitude_deg']:.1f} | {x['amplitude_A']:.1f} | {num(x['yaw_ratio_cos_1_00'])} |"
+                     f" {num(x['yaw_ratio_cos_1_75'])} | {lat} | {x['peak_sideslip_deg']:.1f} |"
                      f" {'pass' if x['pass'] else 'FAIL'} |")
     return "\n".join(lines) + "\n"

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from . import kpi
+from .fmt import num
 
 
 @dataclass(frozen=True)
@@ -40,19 +41,19 @@ STANDARDS = {s.name: s for s in (
              lambda c, sc, veh, amp, a_deg: {"A_deg": kpi.find_a(c)}),
     Standard("fmvss126_swd", "FMVSS 126 sine with dwell", "fmvss126",
              lambda c, sc, veh, amp, a_deg: kpi.fmvss126(c, sc, amp, a_deg),
-             (("ratio COS+1.00", lambda f: f"{f['yaw_ratio_cos_1_00']:.2f}"),
-              ("ratio COS+1.75", lambda f: f"{f['yaw_ratio_cos_1_75']:.2f}"),
-              ("lat. disp. (m)", lambda f: f"{f['lateral_displacement_m']:.2f}"),
+             (("ratio COS+1.00", lambda f: num(f["yaw_ratio_cos_1_00"])),
+              ("ratio COS+1.75", lambda f: num(f["yaw_ratio_cos_1_75"])),
+              ("lat. disp. (m)", lambda f: num(f["lateral_displacement_m"])),
               ("FMVSS 126", _verdict))),
     Standard("iso3888_2", "ISO 3888-2 obstacle avoidance (double lane change)", "iso3888_2",
              lambda c, sc, veh, amp, a_deg: kpi.iso3888_2(c, sc, veh),
              (("cones hit", lambda i: str(i["cones_hit"])),
-              ("path dev. RMS (m)", lambda i: f"{i['path_deviation_rms_m']:.2f}"),
+              ("path dev. RMS (m)", lambda i: num(i["path_deviation_rms_m"])),
               ("ISO 3888-2", _verdict))),
     Standard("iso7401_step", "ISO 7401 step steer", "iso7401",
              lambda c, sc, veh, amp, a_deg: kpi.iso7401(c, sc),
-             (("response time (s)", lambda i: f"{i['yaw_rate_response_time_s']:.3f}"),
-              ("overshoot (%)", lambda i: f"{100 * i['yaw_rate_overshoot']:.1f}"))),
+             (("response time (s)", lambda i: num(i["yaw_rate_response_time_s"], "{:.3f}")),
+              ("overshoot (%)", lambda i: num(100 * i["yaw_rate_overshoot"], "{:.1f}")))),
 )}
 
 

@@ -19,6 +19,7 @@ from xml.etree import ElementTree as ET
 
 from typedtoml import toml_literal
 
+from ..fmt import num
 from .results import finite
 
 KPIS = (("yaw_rate_rms_error_dps", "yaw-rate RMS error (deg/s)"), ("peak_sideslip_deg", "peak sideslip (deg)"),
@@ -136,11 +137,7 @@ def build(rows: list[dict], modes: list[str], spec, total: int, interrupted: boo
 
 
 def _f(v, fmt="{:.2f}") -> str:
-    """A number for a table: '-' for none, and never '-0.00' for a value that rounds to zero."""
-    if v is None:
-        return "-"
-    text = fmt.format(v)
-    return text[1:] if text.startswith("-") and not any(ch in "123456789" for ch in text) else text
+    return num(v, fmt)
 
 
 def markdown(s: dict) -> str:

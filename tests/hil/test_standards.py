@@ -23,3 +23,9 @@ def test_a_standard_with_metrics_has_cells_for_the_tables():
         assert (s.measure is None) == (s.key is None)
         if s.cells:
             assert s.measure is not None
+
+
+def test_numbers_that_round_to_zero_print_without_a_sign():
+    from hil.fmt import num
+    assert num(-0.0001) == "0.00" and num(-0.004) == "0.00" and num(-0.006) == "-0.01" and num(None) == "-"
+    assert num(-0.04, "{:.1f}") == "0.0" and num(-12.0, "{:.0f}") == "-12"

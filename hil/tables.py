@@ -1,0 +1,121 @@
+"""The README's results tables, regenerated from the code: `python -m hil.tables [--readme README.md] [--out DIR]`.
+
+Runs the comparisons the README shows (the paper's sine, the sine with dwell at 270 deg, the lane change at 80 km/h
+on both vehicles, every mode), the FMVSS 126 procedure and the ISO 3888-2 speed scan on both vehicles, and the
+standard campaign's summary, and writes the tables between the README's `<!-- results:begin -->` and
+`<!-- results:end -->` markers (or prints them). The prose around them is the author's.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ecu.modes import MODES
+
+from .campaign.run import CampaignConfig, run_campaign
+from .compare import markdown as compare_table
+from .fmvss126 import procedure
+from .runner import resolve
+from .search import scan
+
+BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
+VEHICLES = ("sedan", "suv")
+CASES = (("paper_sine", {}, "The paper's sine (5 deg road-wheel, 100 km/h, 0.5 Hz)"),
+         ("fmvss126_swd", {"steering.amplitude_deg": 270.0}, "Sine with dwell at 270 deg (FMVSS 126, 80 km/h)"),
+         ("iso3888_2", {}, "ISO 3888-2 double lane change, 80 km/h entry"))
+
+
+def comparisons(out: Path, a_of: dict) -> list[str]:
+    from .compare import compare
+    parts = []
+    for scenario, sets, title in CASES:
+        for vehicle in VEHICLES:
+            setups = [resolve(scenario, vehicle, m, sets=sets) for m in MODES]
+            a = a_of[vehicle] if scenario == "fmvss126_swd" else None
+            reports = compare(setups, out / f"{scenario}_{vehicle}", a, log=None)
+            parts.append(compare_table(reports, f"{title} — {vehicle}").replace("### ", "#### ", 1))
+    return parts
+
+
+def fmvss_table(out: Path) -> tuple[str, dict]:
+    lines = ["#### FMVSS 126 procedure (`python -m hil fmvss126 --vehicle V --modes "
+             + ",".join(MODES) + "`)",
+             "A from the slowly increasing steer at 0.3 g; the series from 1.5 A in 0.5 A steps to max(6.5 A, 270 deg),"
+             " first steer to the left.", "",
+             "| vehicle | A (deg) | runs | " + " | ".join(MODES) + " |", "|---|---|---|" + "---|" * len(MODES)]
+    a_of = {}
+    for vehicle in VEHICLES:
+        cells, a, n = [], None, 0
+        for m in MODES:
+            r = procedure(vehicle, m, out / f"fmvss126_{vehicle}" / m)
+            a, n = r["A_deg"], len(r["runs"])
+            failed = [x for x in r["runs"] if not x["pass"]]
+            if not failed:
+                cells.append("pass")
+            else:
+                first = failed[0]
+                why = "rolls over" if first.get("fail_reason") else "fails"
+                cells.append(f"FAIL ({len(failed)} of {n}; {why} from {first['amplitude_deg']:.0f} deg ="
+                             f" {first['amplitude_A']:.1f} A)")
+        a_of[vehicle] = a
+        lines.append(f"| {vehicle} | {a:.1f} | {n} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n", a_of
+
+
+def search_table(lo: float = 40.0, hi: float = 85.0) -> str:
+    n = int(hi - lo) + 1
+    lines = [f"#### ISO 3888-2: highest entry speed that passes (`python -m hil search --vehicle V --low {lo:g}"
+             f" --high {hi:g}`)",
+             f"A 1 km/h scan from {lo:g} to {hi:g} km/h (in brackets how many of the {n} speeds passed).", "",
+             "| vehicle | " + " | ".join(MODES) + " |", "|---|" + "---|" * len(MODES)]
+    for vehicle in VEHICLES:
+        r = scan(vehicle, list(MODES), lo, hi)
+        cells = [("none" if r[m]["max_pass_kmh"] is None else f"{r[m]['max_pass_kmh']:.0f}")
+                 + f" ({len(r[m]['passed_kmh'])})" for m in MODES]
+        lines.append(f"| {vehicle} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def campaign_table(out: Path) -> str:
+    spec = Path(__file__).resolve().parents[1] / "campaigns" / "standard.toml"
+    code = run_campaign(CampaignConfig(spec, out / "standard"), log=lambda *a: None)
+    if code != 0:
+        raise RuntimeError(f"the standard campaign ended with {code}")
+    md = (out / "standard" / "summary.md").read_text()
+    body = md[md.index("## yaw-rate RMS error"):md.index("## Worst cases")]
+    return ("#### The standard campaign (`python -m hil campaign campaigns/standard.toml`)\n\n"
+            + body.replace("## ", "##### "))
+
+
+def build(out: Path) -> str:
+    fmvss, a_of = fmvss_table(out)
+    parts = [*comparisons(out, a_of), fmvss, search_table(), campaign_table(out)]
+    return "\n".join(parts)
+
+
+def replace_between(text: str, body: str) -> str:
+    if BEGIN not in text or END not in text:
+        raise ValueError(f"the README has no {BEGIN} ... {END} section")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    return f"{head}{BEGIN}\n{body}\n{END}{tail}"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m hil.tables", description=__doc__.splitlines()[0])
+    ap.add_argument("--readme", help="rewrite the tables in this README (default: print them)")
+    ap.add_argument("--out", default="runs/tables", help="where the runs go")
+    a = ap.parse_args(argv)
+    body = build(Path(a.out))
+    if a.readme:
+        p = Path(a.readme)
+        p.write_text(replace_between(p.read_text(), body))
+        print(f"rewrote the results tables in {p}")
+    else:
+        sys.stdout.write(body)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
