@@ -25,8 +25,9 @@ def one(name: str, workers: int, engine: str = "local") -> dict:
     with open(out / "timing.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     run_s = sum(float(r["run_s"]) for r in rows if not math.isnan(float(r["run_s"])))
+    task_s = sum(float(r["wall_s"]) for r in rows)
     return {"runs": len(rows), "wall_s": wall, "rate": len(rows) / wall, "run_s": run_s,
-            "overhead": (workers * wall - run_s) / run_s, "workers": workers}
+            "per_run": (task_s - run_s) / run_s, "overhead": (workers * wall - run_s) / run_s, "workers": workers}
 
 
 def _busy(n: int) -> int:
@@ -66,5 +67,8 @@ def run(bench) -> None:
               "local pool")
     bench.add("campaign standard.toml, whole campaign on the pool", pool["wall_s"], "s")
     for name, r in (("serial", serial), ("pool", pool), ("Dask", dask)):
-        bench.add(f"campaign per-run overhead, {name}", 100 * r["overhead"], "% of a run's time",
-                  note="(workers x wall - time inside the runs) / time inside the runs")
+        bench.add(f"campaign per-run overhead, {name}", 100 * r["per_run"], "% of a run's time",
+                  note="in the worker, around each run: loading the case, flattening the report")
+        bench.add(f"campaign whole overhead, {name}", 100 * r["overhead"], "% of the runs' time",
+                  note="(workers x wall - time inside the runs) / time inside the runs: start-up, the runs that"
+                       " find A, journaling, the summary and figures")
