@@ -69,7 +69,15 @@ class EcuCore:
             esp_active=d.esp_on, afs_authority=d.afs_authority, moment_total=d.moment_total,
             moment_afs=d.moment_afs, front_slip_est=d.front_slip_est, slip_est_0=slip[0], slip_est_1=slip[1],
             slip_est_2=slip[2], slip_est_3=slip[3])
-        return Outputs(Commands(afs_cmd, tuple(pressures)), faults, False, inp.sensor_counter, log)
+        return Outputs(self.brake_commands(afs_cmd, pressures, inp.master_pressure), faults, False, inp.sensor_counter,
+                       log)
+
+    def brake_commands(self, afs_cmd: float, esp: list[float], master: float) -> Commands:
+        """The ESP's pressures on top of the driver's: a wheel it brakes is controlled at the master cylinder's
+        pressure plus its own; the others follow the master cylinder."""
+        ctl = tuple(1.0 if p > 0.0 else 0.0 for p in esp)
+        cmd = tuple(min(master + p, self.brakes.pmax) if p > 0.0 else 0.0 for p in esp)
+        return Commands(afs_cmd, cmd, ctl)
 
     def _wheel_slip(self, inp: Inputs, v: float) -> list[float]:
         out = []
@@ -87,4 +95,4 @@ class EcuCore:
         self.brakes.release()
         self.estimator.restart()
         self.cycles = 0
-        return Outputs(Commands(angle, (0.0, 0.0, 0.0, 0.0)), faults, True, inp.sensor_counter, CycleLog(fault=1.0))
+        return Outputs(Commands(angle, (0.0,) * 4, (0.0,) * 4), faults, True, inp.sensor_counter, CycleLog(fault=1.0))

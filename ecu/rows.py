@@ -20,7 +20,7 @@ FIELDS = (*(f.column(w) for f, w in COMMAND_COLUMNS), *(f"fault_{n}" for n in FA
 def output_values(o: Outputs) -> list:
     """The values of FIELDS: the fault flags stay bools (True/False in ecu.csv), the log is floats."""
     c, f, log = o.commands, o.faults, o.log
-    return [c.afs_cmd, *c.pressure_cmd, *(getattr(f, n) for n in FAULT_NAMES), o.degraded,
+    return [c.afs_cmd, *c.pressure_cmd, *c.pressure_ctl, *(getattr(f, n) for n in FAULT_NAMES), o.degraded,
             *(float(getattr(log, n)) for n in LOG_NAMES)]
 
 

@@ -52,8 +52,10 @@ class Faults:
 class Commands:
     afs_cmd: float = value("rad", "corrective road-wheel angle", View(f"{CMD}/afs", "AFS angle, command"),
                            signal="ECU_AfsCmd.AfsAngleReq")
-    pressure_cmd: tuple[float, float, float, float] = value("Pa", "wheel-pressure requests", View(
+    pressure_cmd: tuple[float, float, float, float] = value("Pa", "wheel-pressure targets, absolute", View(
         CMD + "/pressure/{w}", "pressure request {w}"), wheels=True, signal="ECU_BrakeCmd.PressReq_{W}")
+    pressure_ctl: tuple[float, float, float, float] = value("-", "1 where the ECU controls the wheel's pressure",
+                                                            wheels=True, signal="ECU_BrakeCmd.PressCtl_{W}")
 
 
 @dataclass(slots=True)
@@ -111,6 +113,7 @@ class Outputs:
         """Every output quantity by its field name (per-wheel ones as name_fl ...), for the wire."""
         c, f = self.commands, self.faults
         out = {"afs_cmd": c.afs_cmd, **{n: p for n, p in zip(PRESSURE_FIELDS, c.pressure_cmd)},
+               **{f"pressure_ctl_{w}": k for w, k in zip(WHEELS, c.pressure_ctl)},
                "degraded": self.degraded, "sensor_counter": self.sensor_counter}
         out.update((f"fault_{name}", getattr(f, name)) for name in FAULT_NAMES)
         out.update((name, getattr(self.log, name)) for name in LOG_NAMES)

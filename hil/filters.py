@@ -7,7 +7,6 @@ no phase), SciPy's `sosfiltfilt` on second-order sections.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
 
 FMVSS126_ORDER = 6            # each pass; forward and backward: the standard's 12 poles
 FMVSS126_CUTOFF_HZ = 6.0
@@ -15,6 +14,7 @@ FMVSS126_CUTOFF_HZ = 6.0
 
 def lowpass_zero_phase(x: np.ndarray, cutoff_hz: float, dt: float, order: int = FMVSS126_ORDER) -> np.ndarray:
     """Forward-backward Butterworth low-pass of `order` per pass (2 x order poles, zero phase)."""
+    from scipy.signal import butter, sosfiltfilt    # here: SciPy loads only where a standard's data is processed
     sos = butter(order, cutoff_hz, btype="low", fs=1.0 / dt, output="sos")
     return sosfiltfilt(sos, np.asarray(x, dtype=float))
 

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.linalg import solveh_banded
 
 CONE_RADIUS_M = 0.1
 
@@ -89,6 +88,7 @@ def _box_qp(lo: np.ndarray, hi: np.ndarray, iterations: int = 200) -> np.ndarray
     H = D2^T D2 is pentadiagonal, and so is its block on any subset of free points, so each solve is a banded
     Cholesky (LAPACK pbsv) and each product elementwise: no threaded BLAS, so the line is the same bit for bit on
     any machine, whatever its number of cores."""
+    from scipy.linalg import solveh_banded       # here: a plant or ECU that drives no course never loads SciPy
     n = lo.size
     band = _band(n)
     fixed = np.isclose(lo, hi)

@@ -81,8 +81,11 @@ Y_SX = OUTPUT.add("slip_x", "-", "longitudinal slip", wheels=True, record=True,
                   view=View(f"{WHL}/slip_x", "longitudinal slip {w}"))
 Y_SY = OUTPUT.add("slip_y", "-", "lateral slip", wheels=True, record=True, view=View(f"{WHL}/slip_y", "lateral slip {w}"))
 Y_MU = OUTPUT.add("mu", "-", "road friction under the wheel", wheels=True, record=True)
-U_PREQ = INPUT.add("brake_request", "Pa", "ESP wheel-pressure request", wheels=True, record=True,
-                   view=View(f"{WHL}/brake_request", "brake request received {w}"), signal="ECU_BrakeCmd.PressReq_{W}")
+U_PREQ = INPUT.add("brake_request", "Pa", "wheel-pressure target the ECU commands (while it controls the wheel)",
+                   wheels=True, record=True, view=View(f"{WHL}/brake_request", "brake request received {w}"),
+                   signal="ECU_BrakeCmd.PressReq_{W}")
+U_PCTL = INPUT.add("brake_control", "-", "1 while the ECU controls the wheel's pressure (valves), 0: it follows the"
+                   " master cylinder", wheels=True, record=True, signal="ECU_BrakeCmd.PressCtl_{W}")
 PB = STATE.add("brake_pressure", "Pa", "wheel-brake pressure", wheels=True, record=True,
                view=View(f"{WHL}/brake_pressure", "brake pressure {w}"))
 Y_TB = OUTPUT.add("brake_torque", "N m", "brake torque applied", wheels=True, record=True)

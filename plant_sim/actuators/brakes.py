@@ -1,6 +1,8 @@
-"""Wheel brakes: per wheel a transport delay, then rate-limited first-order hydraulics, 0..p_max; the driver's
-pedal pressure adds to the ESP's request. The brake torque (gain times pressure) is what the integrator resolves
-against the wheel's spin as dry friction."""
+"""Wheel brakes: per wheel a hydraulic modulator, a transport delay, then rate-limited first-order hydraulics,
+0..p_max. A wheel the ECU does not control follows the master cylinder (the driver's pedal, inlet valve open); a
+wheel it controls goes to the ECU's target, below the master cylinder's pressure (inlet closed, outlet dumping: ABS)
+or above it (the pump builds: ESP). The brake torque (gain times pressure) is what the integrator resolves against
+the wheel's spin as dry friction."""
 from __future__ import annotations
 
 from common.units import PA_PER_BAR, bar_to_pa
@@ -9,7 +11,8 @@ from common.wheels import WHEELS
 from .. import layout as L
 from ..jit import njit
 
-SAFE_INPUTS = {f"brake_request_{w}": 0.0 for w in WHEELS}        # no ESP pressure; the pedal still brakes
+# without commands no wheel is controlled: every wheel follows the master cylinder, the pedal still brakes
+SAFE_INPUTS = {**{f"brake_request_{w}": 0.0 for w in WHEELS}, **{f"brake_control_{w}": 0.0 for w in WHEELS}}
 
 
 def pack(p, vehicle) -> None:
@@ -37,7 +40,7 @@ def advance(x, ring, u, p, h, xn):
     new_head = (head + 1) % L.N_DELAY_MAX
     pmax = p[L.P_PMAX]
     for i in range(4):
-        req = u[L.U_PEDAL] + u[L.U_PREQ + i]
+        req = u[L.U_PREQ + i] if u[L.U_PCTL + i] > 0.5 else u[L.U_PEDAL]
         ring[new_head, i] = min(max(req, 0.0), pmax)
     xn[L.DELAY_HEAD] = new_head
     tail = (new_head - n) % L.N_DELAY_MAX
