@@ -6,8 +6,9 @@ message and signal exist, the node sends or receives the message, the DBC's unit
 unit) and then converts in both directions with the unit's own conversions (common.units). Two kinds of signal
 need no field of the node:
 
-- a quality signal (`..._Qf`) whose value table names `AllValid`: sent as that value, and on receipt the message
-  is valid only if it carries it;
+- a quality signal (`..._Qf`) whose value table names `AllValid`: its `QualityBits` attribute names, bit by bit,
+  the signals it vouches for; a sender sets a signal's bit unless its field is invalid, a receiver reads which
+  fields are invalid from the bits;
 - the E2E signals (CRC, counter), which the codec fills and checks.
 
 The names of the time frame and of the echoed frame are declared here once, for every node.
@@ -61,8 +62,12 @@ class Wire:
         self.valid_values: dict[str, dict[str, int]] = {}     # message -> quality signal -> all-valid value
         for link in links:
             self._add(link)
+        self.bits: dict[str, dict[str, list[str | None]]] = {}     # message -> Qf signal -> field of each bit
         for name in self._links:
-            self.valid_values[name] = quality_signals(db.get_message_by_name(name))
+            m = db.get_message_by_name(name)
+            self.valid_values[name] = quality_signals(m)
+            by_signal = {c.signal: c.field for c in self._links[name]}
+            self.bits[name] = {qf: [by_signal.get(sig) for sig in signals] for qf, signals in quality_bits(m).items()}
 
     def _add(self, link: Link) -> None:
         try:
@@ -95,9 +100,24 @@ class Wire:
     def encode(self, message: str, values: Mapping[str, float]) -> dict[str, float]:
         """DBC values of `message` from the node's SI values (every linked field must be given), its quality
         signals set to all-valid."""
+        return self.encode_with(message, values, frozenset())
+
+    def encode_with(self, message: str, values: Mapping[str, float], invalid: frozenset) -> dict[str, float]:
+        """As `encode`, with the quality bits of the fields in `invalid` cleared."""
         out = dict(self.valid_values[message])
         for c in self._links[message]:
             out[c.signal] = c.from_si(values[c.field])
+        if invalid:
+            for qf, bits in self.bits[message].items():
+                out[qf] = sum(1 << k for k, f in enumerate(bits) if f not in invalid)
+        return out
+
+    def invalid(self, message: str, dbc_values: Mapping[str, float]) -> set[str]:
+        """The fields a decoded frame's quality bits say are invalid (a field of no bit is never)."""
+        out = set()
+        for qf, bits in self.bits[message].items():
+            raw = int(dbc_values[qf])
+            out.update(f for k, f in enumerate(bits) if f is not None and not raw >> k & 1)
         return out
 
     def decode(self, message: str, dbc_values: Mapping[str, float]) -> dict[str, float]:
@@ -116,6 +136,16 @@ def quality_signals(message) -> dict[str, int]:
         for value, name in (s.choices or {}).items():
             if str(name) == ALL_VALID:
                 out[s.name] = int(value)
+    return out
+
+
+def quality_bits(message) -> dict[str, list[str]]:
+    """Each quality signal's `QualityBits`: the signal each bit vouches for, bit 0 first."""
+    out = {}
+    for s in message.signals:
+        attr = s.dbc.attributes.get("QualityBits") if s.dbc else None
+        if attr is not None and attr.value:
+            out[s.name] = [x.strip() for x in str(attr.value).split(",")]
     return out
 
 

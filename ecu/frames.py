@@ -53,14 +53,16 @@ class EcuFrames:
             nan = math.nan
             return Inputs(t, (nan,) * 4, nan, nan, nan, nan, nan, 0, True, e2e)
         v: dict[str, float] = {}
-        valid = True
+        invalid: set[str] = set()
         for name in SENSORS:
             frame = p.values(name)
             v.update(WIRE.decode(name, frame))
-            valid = valid and WIRE.all_valid(name, frame)
-        speeds = tuple(v[f] for f in WHEEL_FIELDS) if valid else (math.nan,) * 4   # implausible: the fault path
-        return Inputs(t, speeds, v["yaw_rate"], v["lat_accel"], v["long_accel"], v["handwheel"],
-                      v["master_pressure"], p.counter(ECHOED_FRAME) or 0, False, e2e)
+            invalid |= WIRE.invalid(name, frame)
+        for f in invalid:
+            v[f] = math.nan                 # a value its own sensor disowns is no value
+        return Inputs(t, tuple(v[f] for f in WHEEL_FIELDS), v["yaw_rate"], v["lat_accel"], v["long_accel"],
+                      v["handwheel"], v["master_pressure"], p.counter(ECHOED_FRAME) or 0, False, e2e,
+                      frozenset(invalid))
 
     def values(self, name: str, o: Outputs) -> dict:
         """DBC values of a frame the ECU sends."""

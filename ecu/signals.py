@@ -28,6 +28,7 @@ class Inputs:
     sensor_counter: int = 0                 # alive counter of the echoed sensor frame, echoed in the commands
     timeout: bool = False                   # a sensor frame is missing beyond its timeout
     e2e_error: bool = False                 # the latest sensor frame failed its CRC or counter check
+    invalid: frozenset = frozenset()        # the fields whose sensor says (quality bit) they are not valid
 
 
 @dataclass(frozen=True)
