@@ -48,6 +48,11 @@ class AfsController:
         return (-t.k_yaw_s * yaw_error - t.k_yaw_d_s2 * yaw_error_rate - t.k_yaw_i * self.integral
                 + t.k_beta * beta + t.k_beta_d_s * beta_rate)
 
+    def reach(self, dt: float) -> tuple[float, float]:
+        """The lowest and highest command this cycle can reach (the rate and angle limits)."""
+        step = self.rate * dt
+        return max(self.command - step, -self.limit), min(self.command + step, self.limit)
+
     def preview(self, target: float, dt: float) -> float:
         """The command `update` would reach this cycle towards `target`, without changing any state."""
         target = max(-self.limit, min(self.limit, target))

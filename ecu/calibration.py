@@ -9,10 +9,13 @@ from pathlib import Path
 
 from typedtoml import bounds, load, resolve
 
+from .abs import AbsTuning
 from .afs import AfsTuning
+from .authority import AuthorityTuning
 from .conditioning import Plausibility
 from .esp import EspTuning
 from .estimation import Estimation
+from .modes.allocation import AllocationTuning
 from .modes.integrated import IntegratedTuning
 from .reference import Reference
 
@@ -29,6 +32,9 @@ class Tuning:
     afs: AfsTuning
     esp: EspTuning
     integrated: IntegratedTuning
+    allocation: AllocationTuning
+    abs: AbsTuning = AbsTuning()
+    authority: AuthorityTuning = AuthorityTuning()
     plausibility: Plausibility = Plausibility()
     fault_fade_s: float = field(default=0.3, metadata=bounds(gt=0, doc="commands ramp to zero over this on a"
                                                                         " fault"))

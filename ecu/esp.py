@@ -3,7 +3,7 @@
 The moment law is PD on the yaw-rate error plus PD on the sideslip. Its allocation: oversteer brakes the front
 outer wheel, understeer the rear inner one; a brake force F at a wheel on half-track t/2 gives |M| = F t/2, and the
 force comes from the pressure through the brake gain and the wheel radius. Each wheel's request is limited in
-pressure and rate, and a slip limiter cuts the pressure of a wheel that starts to lock.
+pressure and rate; the ABS below it (ecu.abs) keeps a braked wheel from locking.
 """
 from __future__ import annotations
 
@@ -28,9 +28,6 @@ class EspTuning:
     k_beta_d_nms: float = field(metadata=bounds(ge=0))
     max_pressure_bar: float = field(metadata=POS)
     rate_barps: float = field(metadata=POS)
-    slip_limit: float = field(metadata=bounds(gt=0, lt=1, doc="wheel slip above which the pressure is cut"))
-    slip_gain_barps: float = field(metadata=bounds(ge=0, doc="pressure cut rate per unit slip above the limit,"
-                                                        " bar/s"))
     understeer_brakes: bool = True
 
 
@@ -55,7 +52,6 @@ class BrakeAllocator:
 
     def reset(self) -> None:
         self.pressure = [0.0] * 4
-        self.allowed = [self.pmax] * 4
 
     def release(self) -> None:
         """Every request to zero at once (the slip limiter's ceilings stand)."""
@@ -72,29 +68,31 @@ class BrakeAllocator:
         out[w] = abs(moment) / abs(vm.wheel_y_m[w]) * vm.wheel_radius_m / gain
         return out
 
-    def capacity(self, moment: float, oversteer: bool) -> float:
-        """The largest moment (signed like `moment`) the chosen wheel can give now: its pressure ceiling."""
+    def capacity(self, moment: float, oversteer: bool, cap: list[float] | None = None) -> float:
+        """The largest moment (signed like `moment`) the chosen wheel can give now: its pressure ceiling (the
+        request limit, or what ABS allows it, `cap`)."""
         if moment == 0.0:
             return 0.0
         w = braked_wheel(moment, oversteer)
         p = [0.0] * 4
-        p[w] = min(self.allowed[w], self.pmax)
+        p[w] = min(self.pmax, cap[w]) if cap is not None else self.pmax
         return abs(self.moment_of(p)) * (1.0 if moment > 0 else -1.0)
 
-    def update(self, demand: list[float], slip: list[float], dt: float) -> list[float]:
-        t = self.t
-        step = bar_to_pa(t.rate_barps) * dt
+    def update(self, demand: list[float], dt: float) -> list[float]:
+        """The ESP's pressures (Pa, on top of the driver's) towards `demand`, rate-limited."""
+        step = bar_to_pa(self.t.rate_barps) * dt
         for i in range(4):
-            if slip[i] > t.slip_limit:
-                cut = t.slip_gain_barps * dt * PA_PER_BAR * (slip[i] - t.slip_limit)
-                self.allowed[i] = max(0.0, min(self.allowed[i], self.pressure[i]) - cut)
-            else:
-                self.allowed[i] = min(self.pmax, self.allowed[i] + step)
-            target = min(max(demand[i], 0.0), self.allowed[i], self.pmax)
+            target = min(max(demand[i], 0.0), self.pmax)
             self.pressure[i] += max(-step, min(step, target - self.pressure[i]))
             if target == 0.0 and self.pressure[i] < step:
                 self.pressure[i] = 0.0
         return list(self.pressure)
+
+    def gain(self, i: int) -> float:
+        """Wheel i's brake force per pascal, N/Pa."""
+        vm = self.vm
+        return (vm.brake_gain_front_nmpbar if is_front(i) else vm.brake_gain_rear_nmpbar) / PA_PER_BAR / \
+            vm.wheel_radius_m
 
     def moment_of(self, pressure: list[float]) -> float:
         """The yaw moment (N m) that these pressures produce, as the allocation assumes."""

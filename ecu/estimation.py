@@ -32,6 +32,10 @@ class Estimation:
     braked_wheel_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="a wheel with more request is not"
                                                                            " used for the speed"))
     speed_accel_margin_mps2: float = field(default=2.0, metadata=bounds(gt=0))
+    braking_speed_margin_mps2: float = field(default=0.3, metadata=bounds(gt=0, doc="while every wheel is braked:"
+                                                                                   " how much faster than the"
+                                                                                   " accelerometer the speed may"
+                                                                                   " fall"))
 
 
 @dataclass
@@ -67,13 +71,15 @@ class Estimator:
     def speed(self, inp: Inputs, dt: float, braked: tuple[bool, ...]) -> float:
         vm, s = self.vm, self.state
         at_cg = [w + inp.yaw_rate * y for w, y in zip(inp.wheel_speed, vm.wheel_y_m)]
-        free = [v for v, b in zip(at_cg, braked) if not b] or at_cg
-        top = sorted(free, reverse=True)[:2]
+        free = [v for v, b in zip(at_cg, braked) if not b]
+        top = sorted(free or at_cg, reverse=True)[:2]
         candidate = sum(top) / len(top)
         if not s.initialised:
             return candidate
         margin = self.cal.speed_accel_margin_mps2 * dt
-        lo = s.speed_mps + (inp.long_accel * dt) - margin
+        # every wheel braked (ABS holds them all slipping): the wheels read low, the accelerometer leads
+        down = self.cal.braking_speed_margin_mps2 * dt if not free else margin
+        lo = s.speed_mps + (inp.long_accel * dt) - down
         hi = s.speed_mps + (inp.long_accel * dt) + margin
         return min(max(candidate, lo), hi)
 

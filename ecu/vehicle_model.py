@@ -4,6 +4,7 @@ a bench user writes it by hand. TOML, flat keys; a bad file names the file and t
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -34,10 +35,17 @@ class VehicleModel:
     afs_rate_dps: float = field(metadata=POS)
     roll_gradient_radpmps2: float = field(metadata=bounds(ge=0, doc="for the lateral accelerometer's roll error"))
     imu_x_m: float = field(default=0.0, metadata=bounds(doc="accelerometer ahead of the CG"))
+    cg_height_m: float = field(default=0.55, metadata=bounds(gt=0, doc="above the ground, for the load transfer"))
+    max_road_wheel_deg: float = field(default=35.0, metadata=bounds(gt=0, doc="the driver's steering's stop"))
 
     @property
     def wheelbase_m(self) -> float:
         return self.lf_m + self.lr_m
+
+    def road_wheel(self, handwheel_rad: float) -> float:
+        """The driver's road-wheel angle: the handwheel through the ratio, up to the steering's stop."""
+        lim = math.radians(self.max_road_wheel_deg)
+        return max(-lim, min(lim, handwheel_rad / self.steering_ratio))
 
     @cached_property
     def wheel_y_m(self) -> tuple[float, float, float, float]:

@@ -11,13 +11,14 @@ from __future__ import annotations
 from dbc.codec import signal_limits
 from dbc.wire import value_table
 
+from .allocation import Allocation
 from .base import Demand, Mode, Situation
 from .integrated import Integrated
 from .standalone import AfsAlone, EspAlone, NoControl, Parallel
 
 __all__ = ["MODES", "Demand", "Mode", "Situation", "mode_class", "mode_index"]
 
-CLASSES: tuple[type[Mode], ...] = (NoControl, AfsAlone, EspAlone, Parallel, Integrated)
+CLASSES: tuple[type[Mode], ...] = (NoControl, AfsAlone, EspAlone, Parallel, Integrated, Allocation)
 STATUS_SIGNAL = ("ECU_Status", "EcuMode")
 
 

@@ -24,6 +24,15 @@ class Situation:
     oversteer: bool
     road_wheel_driver: float     # the driver's road-wheel angle
     slow: bool                   # below the speed where control acts
+    mu: float = 1.0              # the road's friction as estimated
+    beta_bound: float = 0.0      # the sideslip bound at that friction
+    front_slip: float = 0.0      # front axle slip angle, rad
+    authority: float = 1.0       # the front axle's lateral authority, 0..1 (ecu.authority)
+    lat_accel: float = 0.0       # at the CG, m/s^2
+    long_accel: float = 0.0
+    yaw_accel: float = 0.0       # rad/s^2
+    master_pressure: float = 0.0  # the driver's, Pa
+    abs_cap: tuple = (float("inf"),) * 4     # what ABS lets each wheel have, Pa
 
 
 @dataclass
@@ -44,6 +53,7 @@ class Mode:
     """A control mode: `reset()` forgets its state (the fault path calls it), `step(situation)` gives its demand.
     The lower-layer controllers (AFS, brakes) are shared with the core, which runs them after the mode."""
     name: ClassVar[str]
+    actuates: ClassVar[bool] = True      # commands actuators (and so has ABS under its brakes)
 
     def __init__(self, tuning, vm: VehicleModel, afs: AfsController, brakes: BrakeAllocator):
         self.tuning, self.vm, self.afs, self.brakes = tuning, vm, afs, brakes

@@ -9,6 +9,7 @@ from .base import Demand, Mode, Situation
 
 class NoControl(Mode):
     name = "none"
+    actuates = False
 
     def step(self, s: Situation) -> Demand:
         return Demand()

@@ -4,6 +4,9 @@
   and which mode has the lowest; the spins and rollovers per mode.
 - Win rates: for each KPI, the share of cases in which one mode's value is below another's (cases where both ran).
 - The worst cases per mode (largest peak sideslip and yaw-rate error), each with the command that reproduces it.
+- Against no control: per mode, the cases in which it spun or rolled over where `none` did not, its peak sideslip
+  exceeded none's by more than 1 deg, or its yaw-rate RMS error exceeded 1.1x none's (a controller must never make
+  the car worse than no control); and each mode's worst ratio to the reference mode (parallel) per KPI.
 - FMVSS 126 and ISO 3888-2 verdicts per vehicle and mode.
 - Figures: each mode's KPI against the reference mode's (parallel), one point per case.
 - junit.xml: one test case per run; a FAIL verdict, a spin or a rollover is a failure, an error an error.
@@ -25,6 +28,8 @@ from .results import finite
 KPIS = (("yaw_rate_rms_error_dps", "yaw-rate RMS error (deg/s)"), ("peak_sideslip_deg", "peak sideslip (deg)"),
         ("speed_loss_kmh", "speed loss (km/h)"))
 WORST = 3
+BASE, REFERENCE = "none", "parallel"
+SIDESLIP_MARGIN_DEG, RMS_FACTOR = 1.0, 1.1         # "never worse than no control" (the controllers' own targets)
 VERDICTS = (("fmvss126_swd", "FMVSS 126"), ("iso3888_2", "ISO 3888-2"))
 
 
@@ -101,6 +106,47 @@ def win_rates(rows: list[dict], modes: list[str]) -> dict:
     return out
 
 
+def against_none(rows: list[dict], modes: list[str]) -> dict:
+    """Per controlled mode, the case ids where it is worse than no control: spun or rolled where none did not,
+    peak sideslip above none's + 1 deg, yaw-rate RMS error above 1.1x none's."""
+    out = {}
+    cases = by_case(rows)
+    for m in modes:
+        if m == BASE:
+            continue
+        bad = {"lost": [], "sideslip": [], "yaw_rms": []}
+        for cid, c in cases.items():
+            if m not in c or BASE not in c or not ok(c[m]) or not ok(c[BASE]):
+                continue
+            r, n = c[m], c[BASE]
+            if (r.get("spun") or r.get("rolled_over")) and not (n.get("spun") or n.get("rolled_over")):
+                bad["lost"].append(r["id"])
+            if finite(r.get("peak_sideslip_deg")) and finite(n.get("peak_sideslip_deg")) and \
+                    r["peak_sideslip_deg"] > n["peak_sideslip_deg"] + SIDESLIP_MARGIN_DEG:
+                bad["sideslip"].append(r["id"])
+            if finite(r.get("yaw_rate_rms_error_dps")) and finite(n.get("yaw_rate_rms_error_dps")) and \
+                    r["yaw_rate_rms_error_dps"] > RMS_FACTOR * n["yaw_rate_rms_error_dps"]:
+                bad["yaw_rms"].append(r["id"])
+        out[m] = bad
+    return out
+
+
+def worst_ratio(rows: list[dict], modes: list[str]) -> dict:
+    """ratio[kpi][mode]: the largest mode / reference value over the cases (and that case's id)."""
+    out = {}
+    cases = by_case(rows)
+    for key, _ in KPIS[:2]:
+        out[key] = {}
+        for m in modes:
+            if m == REFERENCE:
+                continue
+            pairs = [(c[m][key] / c[REFERENCE][key], c[m]["id"]) for c in cases.values()
+                     if m in c and REFERENCE in c and ok(c[m]) and ok(c[REFERENCE]) and finite(c[m].get(key))
+                     and finite(c[REFERENCE].get(key)) and c[REFERENCE][key] > 0]
+            out[key][m] = max(pairs) if pairs else None
+    return out
+
+
 def worst(rows: list[dict], modes: list[str], tuning: str) -> dict:
     out = {}
     for m in modes:
@@ -133,7 +179,9 @@ def build(rows: list[dict], modes: list[str], spec, total: int, interrupted: boo
     return {"campaign": spec.name, "spec": str(spec.path), "runs": len(rows), "of": total,
             "complete": len(rows) == total and not interrupted, "errors": sum(not ok(r) for r in rows),
             "modes": modes, "groups": groups(rows, modes), "win_rates": win_rates(rows, modes),
-            "worst": worst(rows, modes, spec.tuning), "verdicts": verdicts(rows, modes)}
+            "worst": worst(rows, modes, spec.tuning), "verdicts": verdicts(rows, modes),
+            "against_none": against_none(rows, modes) if BASE in modes else {},
+            "worst_ratio": worst_ratio(rows, modes) if REFERENCE in modes else {}}
 
 
 def _f(v, fmt="{:.2f}") -> str:
@@ -167,6 +215,24 @@ def markdown(s: dict) -> str:
         for a in modes:
             lines.append(f"| {a} | " + " | ".join("" if a == b else _f(w[a][b] and 100 * w[a][b], "{:.0f} %")
                                                    for b in modes) + " |")
+        lines.append("")
+    if s.get("against_none"):
+        lines += [f"## Against no control (cases where the mode is worse than `{BASE}`)", "",
+                  f"| mode | spun or rolled, {BASE} did not | peak sideslip > {BASE} + {SIDESLIP_MARGIN_DEG:g} deg |"
+                  f" yaw-rate RMS error > {RMS_FACTOR:g}x {BASE} |", "|---|---|---|---|"]
+        for m, bad in s["against_none"].items():
+            lines.append(f"| {m} | " + " | ".join(f"{len(bad[k])}" + (f" ({', '.join(bad[k][:3])}"
+                                                                         + (", ..." if len(bad[k]) > 3 else "") + ")"
+                                                                         if bad[k] else "")
+                                                  for k in ("lost", "sideslip", "yaw_rms")) + " |")
+        lines.append("")
+    if s.get("worst_ratio"):
+        lines += [f"## Worst ratio to `{REFERENCE}` (the largest mode / {REFERENCE} over the cases)", "",
+                  "| mode | " + " | ".join(label for _, label in KPIS[:2]) + " |", "|---|---|---|"]
+        for m in s["worst_ratio"][KPIS[0][0]]:
+            lines.append(f"| {m} | " + " | ".join(
+                "-" if s["worst_ratio"][k][m] is None else f"{s['worst_ratio'][k][m][0]:.2f}"
+                f" ({s['worst_ratio'][k][m][1]})" for k, _ in KPIS[:2]) + " |")
         lines.append("")
     for name, table in s["verdicts"].items():
         lines += [f"## {name} verdicts (pass / fail / not evaluated)", "", "| vehicle | " + " | ".join(modes) + " |",

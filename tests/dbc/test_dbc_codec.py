@@ -105,7 +105,7 @@ def test_signals_documented_and_intel(db):
 def test_ecu_mode_choices(db):
     choices = db.get_message_by_name("ECU_Status").get_signal_by_name("EcuMode").choices
     assert {k: str(v) for k, v in choices.items()} == {
-        0: "none", 1: "afs", 2: "esp", 3: "parallel", 4: "integrated"}
+        0: "none", 1: "afs", 2: "esp", 3: "parallel", 4: "integrated", 5: "allocation"}
 
 
 def test_helpers(db):

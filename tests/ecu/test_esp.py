@@ -1,33 +1,55 @@
-"""The brake allocator's slip limiter acts per second, not per cycle: the ECU's period does not change it."""
+"""The ESP's pressure requests: rate-limited per second (the ECU's period does not change the ramp), within the
+pressure limit, and the allocator's wheel and moment arithmetic (|M| = F t/2, F = p gain / r)."""
 import numpy as np
 import pytest
 
+from common.wheels import FL, FR, RL, RR
 from ecu.calibration import load_tuning
-from ecu.esp import BrakeAllocator
+from ecu.esp import BrakeAllocator, braked_wheel
 from hil.calibrate import vehicle_model
 from plant_sim.params import load_vehicle
 
-SLIP, SLIP_FROM_S, DEMAND_PA = 0.14, 0.06, 100e5
+DEMAND_PA = 100e5
 
 
-def pressure_trace(dt: float, duration_s: float = 0.15):
-    """Front-left request under a constant demand; from SLIP_FROM_S the wheel slips beyond the limit."""
-    tuning = load_tuning()
-    b = BrakeAllocator(tuning.esp, vehicle_model(load_vehicle("sedan")))
-    t, p = [], []
-    for k in range(int(round(duration_s / dt))):
-        slip = [SLIP if k * dt >= SLIP_FROM_S - 1e-12 else 0.0, 0.0, 0.0, 0.0]
-        p.append(b.update([DEMAND_PA, 0.0, 0.0, 0.0], slip, dt)[0])
-        t.append((k + 1) * dt)
-    return np.array(t), np.array(p), tuning.esp
+@pytest.fixture(scope="module")
+def vm():
+    return vehicle_model(load_vehicle("sedan"))
 
 
-def test_the_pressure_cut_is_a_rate_whatever_the_period():
-    t10, p10, esp = pressure_trace(0.01)
-    t5, p5, _ = pressure_trace(0.005)
-    cut_rate = esp.slip_gain_barps * 1e5 * (SLIP - esp.slip_limit)           # Pa/s, below the request rate limit
-    assert cut_rate < esp.rate_barps * 1e5
-    falling = (t10 > SLIP_FROM_S + 0.02) & (p10 > 0)
-    slope = np.diff(p10[falling]) / 0.01
-    assert slope == pytest.approx(-cut_rate, rel=1e-9)                      # the cut, per second
-    assert np.max(np.abs(np.interp(t10, t5, p5) - p10)) <= 0.5 * cut_rate * 0.01 + 1.0   # the same at half period
+def trace(vm, dt: float, duration_s: float = 0.2):
+    b = BrakeAllocator(load_tuning().esp, vm)
+    n = int(round(duration_s / dt))
+    return np.arange(1, n + 1) * dt, np.array([b.update([DEMAND_PA, 0.0, 0.0, 0.0], dt)[0] for _ in range(n)])
+
+
+def test_the_request_ramps_at_its_rate_whatever_the_period(vm):
+    rate = load_tuning().esp.rate_barps * 1e5
+    t10, p10 = trace(vm, 0.01)
+    t5, p5 = trace(vm, 0.005)
+    rising = p10 < DEMAND_PA
+    assert p10[rising] == pytest.approx(rate * t10[rising], rel=1e-9)
+    assert np.interp(t10, t5, p5) == pytest.approx(p10, rel=1e-9, abs=1.0)
+    assert p10[-1] == DEMAND_PA
+
+
+def test_the_request_never_passes_the_limit(vm):
+    b = BrakeAllocator(load_tuning().esp, vm)
+    for _ in range(100):
+        p = b.update([10 * b.pmax] * 4, 0.01)
+    assert p == [b.pmax] * 4
+
+
+@pytest.mark.parametrize("moment, oversteer, wheel", [(-1000.0, True, FR), (1000.0, True, FL),
+                                                      (1000.0, False, RL), (-1000.0, False, RR)])
+def test_the_wheel_on_the_side_of_the_moment(moment, oversteer, wheel):
+    assert braked_wheel(moment, oversteer) == wheel
+
+
+def test_the_demand_gives_back_its_moment(vm):
+    b = BrakeAllocator(load_tuning().esp, vm)
+    for m, over in ((-1500.0, True), (800.0, False)):
+        assert b.moment_of(b.demand(m, over)) == pytest.approx(m, rel=1e-12)
+    for i in range(4):                       # gain: brake force per pascal, F = p k / r
+        k = vm.brake_gain_front_nmpbar if i < 2 else vm.brake_gain_rear_nmpbar
+        assert b.gain(i) * 1e5 == pytest.approx(k / vm.wheel_radius_m)

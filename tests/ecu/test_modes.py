@@ -8,9 +8,11 @@ from ecu.modes import MODES, check_against_dbc, mode_class, mode_index
 from ecu.modes.base import Demand, Mode
 
 
-def edited_db(tmp_path, old: str, new: str):
+def edited_db(tmp_path, *pairs: str):
     text = DBC_PATH.read_text()
-    assert old in text
+    for old, new in zip(pairs[::2], pairs[1::2]):
+        assert old in text
+        text = text.replace(old, new)
     path = tmp_path / "edited.dbc"
     path.write_text(text.replace(old, new))
     return cantools.database.load_file(str(path), strict=True)
@@ -31,13 +33,14 @@ def test_a_mode_the_dbc_range_cannot_carry_is_an_error(tmp_path):
         def step(self, s):
             return Demand()
 
-    db = edited_db(tmp_path, '4 "integrated" ;', '4 "integrated" 5 "turbo" ;')
-    with pytest.raises(ImportError, match=r"range \[0\|4\] cannot carry mode\(s\) turbo"):
+    db = edited_db(tmp_path, '5 "allocation" ;', '5 "allocation" 6 "turbo" ;', "12|4@1+ (1,0) [0|15]",
+                   "12|4@1+ (1,0) [0|5]")
+    with pytest.raises(ImportError, match=r"range \[0\|5\] cannot carry mode\(s\) turbo"):
         check_against_dbc(modes.CLASSES + (Turbo,), db)
 
 
 def test_a_mode_missing_from_the_value_table_is_an_error(tmp_path):
-    db = edited_db(tmp_path, ' 4 "integrated" ;', ' ;')
+    db = edited_db(tmp_path, ' 5 "allocation" ;', ' ;')
     with pytest.raises(ImportError, match="value table names"):
         check_against_dbc(db=db)
 
