@@ -6,7 +6,7 @@ import argparse
 
 from node.args import Formatter, add_debug_argument, run_command
 
-from .subparsers import campaign, compare, demo, fmvss126, run, search, view
+from .subparsers import campaign, compare, demo, fmvss126, run, search, tune, view
 
 SUBCOMMANDS = (run, compare, campaign, fmvss126, search, view, demo)
 

@@ -1,0 +1,27 @@
+"""`python -m hil tune SPEC.toml --mode MODE --param KEY=START[:LO:HI] ... --out DIR`: a coordinate search over
+ECU tuning keys on a campaign's cases, by the objective in hil/campaign/tune.py."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ecu.modes import MODES
+
+
+def add_subparser(subparsers) -> None:
+    c = subparsers.add_parser("tune", help="coordinate search over ECU tuning keys on a campaign's cases",
+                              description=__doc__)
+    c.add_argument("spec", help="the campaign spec (TOML; e.g. campaigns/training.toml)")
+    c.add_argument("--mode", required=True, choices=[m for m in MODES if m != "none"])
+    c.add_argument("--param", action="append", required=True, metavar="KEY=START[:LO:HI]",
+                   help="an ECU tuning key (e.g. integrated.k_beta_nmprad=50000:1000:500000)")
+    c.add_argument("--rounds", type=int, default=3)
+    c.add_argument("--step", type=float, default=1.5, help="first round's factor up and down")
+    c.add_argument("--workers", type=int, help="processes to run on (default: every core)")
+    c.add_argument("--out", required=True, help="directory for tune.json")
+    c.set_defaults(func=tune_command)
+
+
+def tune_command(a) -> int:
+    from ..campaign.tune import parse_param, tune
+    tune(Path(a.spec), a.mode, [parse_param(p) for p in a.param], Path(a.out), a.rounds, a.step, a.workers)
+    return 0
