@@ -1,4 +1,5 @@
-"""ISO 3888-2 obstacle-avoidance course: lanes, cones and the driver's reference line.
+"""The courses a path-following driver steers along: the ISO 3888-2 obstacle-avoidance course (lanes, cones and
+the driver's reference line) and a straight lane (the one the car starts in, centred on y = 0).
 
 Geometry (w = vehicle width): a 12 m entry lane of width 1.1 w + 0.25, a 13.5 m gap, an 11 m lane of width
 w + 1 whose right edge lies 1 m left of the entry lane's left edge, a 12.5 m gap, and a 12 m exit lane 3 m wide
@@ -28,6 +29,8 @@ class Lane:
 
 
 COURSE_LENGTH_M = 61.0             # ISO 3888-2: start of the entry lane to the end of the exit lane
+LINE_SPACING_M = 0.5               # the reference lines' sample spacing
+COURSE_TYPES = ("iso3888_2", "straight")
 
 
 def lanes(width_m: float, x0_m: float) -> tuple[Lane, Lane, Lane]:
@@ -58,8 +61,24 @@ def corridor(width_m: float, x0_m: float, margin_m: float, xs: np.ndarray) -> tu
     return lo, hi
 
 
+def line(kind: str, width_m: float, x0_m: float, margin_m: float, x_end_m: float) -> np.ndarray:
+    """The driver's reference line (n x 2: x, y) of a course of type `kind` (one of COURSE_TYPES), to x_end_m."""
+    if kind == "straight":
+        return straight_line(x_end_m)
+    if kind == "iso3888_2":
+        return reference_line(width_m, x0_m, margin_m, x_end_m)
+    raise ValueError(f"unknown course type {kind!r}; known: {', '.join(COURSE_TYPES)}")
+
+
+def straight_line(x_end_m: float, spacing_m: float = LINE_SPACING_M) -> np.ndarray:
+    """A straight lane along world x, centred on y = 0 where the car starts (n x 2: x, y), from behind the start
+    to x_end_m; the driver's path lookup holds the ends beyond it."""
+    xs = np.arange(-10.0, max(x_end_m, 0.0) + spacing_m, spacing_m)
+    return np.column_stack([xs, np.zeros_like(xs)])
+
+
 def reference_line(width_m: float, x0_m: float, margin_m: float = 0.1, x_end_m: float | None = None,
-                   spacing_m: float = 0.5) -> np.ndarray:
+                   spacing_m: float = LINE_SPACING_M) -> np.ndarray:
     return _reference_line(width_m, x0_m, margin_m, x_end_m, spacing_m).copy()
 
 

@@ -18,6 +18,9 @@ from .layout import (D_AMP, D_BRAKE_END, D_BRAKE_P, D_BRAKE_RATE, D_BRAKE_START,
                      N_DRIVER_STATE, ST_NONE, ST_PATH, ST_RAMP, ST_SINE, ST_SINE_DWELL, ST_STEP)
 
 
+STANDSTILL_MPS = 0.5      # below this speed the path follower holds the handwheel
+
+
 @njit(cache=True)
 def open_loop_handwheel(t, d):
     """Handwheel angle of an open-loop profile at time t (rad)."""
@@ -73,10 +76,19 @@ def path_curvature(path, xq):
 
 
 @njit(cache=True)
+def wrap_angle(a):
+    """a in [-pi, pi] (the same float when it already is): a heading error after the car has turned round."""
+    if -math.pi <= a <= math.pi:
+        return a
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True)
 def path_follower(x, d, path):
     """Handwheel angle of a path-following driver (rad): the steady-state steer for the path's curvature just
     ahead (feed-forward through the understeer gradient), plus a Stanley law at a point on the body axis: the heading error
-    and the atan of the lateral error over speed."""
+    (wrapped to +-180 deg: a driver whose car spun round does not wind the handwheel on) and the atan of the
+    lateral error over speed."""
     yaw = x[L.YAW]
     speed = max(x[L.U], 1.0)
     ahead = d[D_POINT]
@@ -85,7 +97,7 @@ def path_follower(x, d, path):
     dx = path[1, 0] - path[0, 0]
     heading = math.atan((path_y(path, xf + dx) - path_y(path, xf - dx)) / (2.0 * dx))
     error = (path_y(path, xf) - yf) * math.cos(heading)
-    feedback = (heading - yaw) + math.atan(d[D_GAIN] * error / speed)
+    feedback = wrap_angle(heading - yaw) + math.atan(d[D_GAIN] * error / speed)
     kappa = path_curvature(path, x[L.X] + d[D_FF_PREVIEW] * speed)
     feedforward = (d[D_WHEELBASE] + d[D_KUS] * speed * speed) * kappa
     return (feedforward + feedback) * d[D_RATIO]
@@ -96,6 +108,8 @@ def driver_step(ds, x, t, h, d, path, u):
     """Advance the driver by h and write handwheel, drive torque and pedal pressure into u."""
     if int(d[D_STEER_TYPE]) == ST_PATH:
         target = path_follower(x, d, path) if t >= d[D_START] else 0.0
+        if math.hypot(x[L.U], x[L.V]) < STANDSTILL_MPS:
+            target = ds[DS_HW]                    # at a standstill there is no motion to steer: hands still
         rate = (target - ds[DS_HW]) / d[D_STEER_LAG]
         rmax = d[D_HW_RATE_MAX]
         ds[DS_HW] += h * min(max(rate, -rmax), rmax)

@@ -46,7 +46,7 @@ def geometry(vehicle: Vehicle) -> dict:
 
 
 def course_cones(vehicle: Vehicle, scenario: Scenario | None) -> list | None:
-    if scenario is None or scenario.course is None:
+    if scenario is None or scenario.course is None or scenario.course.type != "iso3888_2":
         return None
     return cones(vehicle.spec.body.width_m, scenario.course.start_x_m).tolist()
 

@@ -91,7 +91,9 @@ class Road:
 
 @dataclass(frozen=True)
 class Course:
-    type: Literal["iso3888_2"] = "iso3888_2"
+    """The line a 'path' steering follows: the ISO 3888-2 course, or `straight`, the lane the car starts in
+    (along world x, centred on y = 0; start_x_m and margin_m are the ISO course's)."""
+    type: Literal[course.COURSE_TYPES] = "iso3888_2"
     start_x_m: float = field(default=40.0, metadata=bounds(ge=0, doc="world x of the course entry"))
     margin_m: float = field(default=0.1, metadata=bounds(ge=0, le=0.5, doc="the driver's line keeps the body"
                                                                         " this far inside the lane edges"))
@@ -193,5 +195,6 @@ def prepare(sc: Scenario, veh: Vehicle) -> Prepared:
     path[1, 0] = 1.0
     if sc.course is not None:
         x_end = sc.course.start_x_m + course.COURSE_LENGTH_M + v0 * sc.duration_s
-        path = course.reference_line(veh.spec.body.width_m, sc.course.start_x_m, sc.course.margin_m, x_end)
+        c = sc.course
+        path = course.line(c.type, veh.spec.body.width_m, c.start_x_m, c.margin_m, x_end)
     return Prepared(a, np.array(road, dtype=float), path, v0, d)
