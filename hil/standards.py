@@ -35,6 +35,7 @@ STANDARDS = {s.name: s for s in (
     Standard("paper_sine", "the paper's sinusoidal steering"),
     Standard("ramp_steer", "slow ramp steer (understeer gradient)"),
     Standard("split_mu_braking", "straight-line braking on split friction"),
+    Standard("straight_braking", "straight-line braking"),
     Standard("brake_in_turn", "braking in a steady turn"),
     Standard("mu_step", "cornering across a friction step"),
     Standard("fmvss126_sis", "FMVSS 126 slowly increasing steer: finds A", "fmvss126_sis",

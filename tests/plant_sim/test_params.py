@@ -56,6 +56,8 @@ def test_bad_scenarios(tmp_path):
     raises(load_scenario, p, "duration_s", "missing key")
     p = edited(SCENARIO_DIR / "split_mu_braking.toml", tmp_path, "mu = 0.2", "mu = 0.0")
     raises(load_scenario, p, "road.patches[0].mu", "greater than")
+    p = edited(SCENARIO_DIR / "split_mu_braking.toml", tmp_path, 'type = "straight"', 'type = "oval"')
+    raises(load_scenario, p, "course.type", "expected one of 'iso3888_2', 'straight'")
 
 
 def test_not_toml(tmp_path):

@@ -191,3 +191,40 @@ def test_runs_are_deterministic():
     b, _ = run("fmvss126_swd", "sedan")
     for k in a:
         assert np.array_equal(a[k], b[k]), k
+
+
+@functools.cache
+def panic_stop(scenario, veh="sedan"):
+    return run(scenario, veh)[0]
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_straight_braking_locks_the_wheels_keeps_the_lane_and_rests(name):
+    """The panic pedal locks every wheel without ABS; the lane-keeping driver has nothing to correct on a uniform
+    road; after the stop the plant goes on simulating at rest (finite, still, wheels locked)."""
+    c = panic_stop("straight_braking", name)
+    assert all(np.all(np.isfinite(a)) for a in c.values())
+    t = c["time_s"]
+    omega = np.array([c[f"omega_{w}_radps"] for w in WHEELS])
+    assert np.all(omega[:, (t > 1.5) & (c["speed_mps"] > 1.0)] == 0.0)
+    assert np.max(np.abs(c["y_m"])) < 0.05 and np.max(np.abs(c["yaw_rad"])) < math.radians(0.5)
+    stop = int(np.argmax(c["speed_mps"] < 0.5))
+    assert 0 < stop and t[stop] < 6.0 and t[-1] - t[stop] > 5.0               # stopped well before the end
+    assert np.max(c["speed_mps"][stop:]) < 0.5                                 # it does not start again
+    rest = t > t[-1] - 3.0                                                     # the body has stopped rocking
+    assert np.max(c["speed_mps"][rest]) < 1e-3 and np.ptp(c["x_m"][rest]) < 1e-3
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_split_mu_panic_braking_without_abs_turns_far_and_stops(name):
+    """Locked wheels cannot steer: the lane-keeping driver counter-steers, and the car still yaws far to the dry
+    side (right, negative yaw); it comes to rest inside the run."""
+    c = panic_stop("split_mu_braking", name)
+    assert all(np.all(np.isfinite(a)) for a in c.values())
+    t = c["time_s"]
+    early = (t > 1.0) & (t < 1.6)
+    assert np.min(c["yaw_rad"][early]) < 0.0 and np.max(c["handwheel_rad"][early]) > 0.0
+    assert np.min(c["yaw_rad"]) < -math.radians(90.0)
+    stop = int(np.argmax(c["speed_mps"] < 0.5))
+    assert 0 < stop and t[-1] - t[stop] > 2.0 and np.max(c["speed_mps"][stop:]) < 0.5
+    assert np.max(c["speed_mps"][t > t[-1] - 1.0]) < 0.02                    # rocking out on the ice
