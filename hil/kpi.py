@@ -10,15 +10,23 @@ import math
 import numpy as np
 
 from common.definitions import MOVING_SPEED_MPS, ROLLOVER_ROLL_RAD, SPIN_SIDESLIP_RAD
-from common.units import G, mps_to_kmh, pa_to_bar
+from common.units import G, bar_to_pa, mps_to_kmh, pa_to_bar
 from common.wheels import WHEELS
 from ecu.reference import Reference, desired_yaw_rate
 from ecu.vehicle_model import VehicleModel
 from plant_sim import course
+from plant_sim.derived import derive
 from plant_sim.params import Vehicle
 from plant_sim.scenario import Scenario
+from plant_sim.tyre_params import force_param
 
 from .filters import fmvss126_filter
+
+BRAKE_ON_PA = bar_to_pa(1.0)             # braking starts when the pedal first exceeds this
+STANDSTILL_MPS = 0.5                     # and ends when the car's speed falls below this
+BRAKING_MAX_HEADING_DEG = 10.0           # the targets of a stop: heading change, lateral deviation from the lane,
+BRAKING_MAX_LATERAL_M = 1.0              # stopping distance as a multiple of the ideal one
+BRAKING_MAX_DISTANCE_RATIO = 1.3
 
 
 def road_friction(c: dict) -> np.ndarray:
@@ -166,3 +174,59 @@ def find_a(c: dict) -> float:
         raise ValueError(f"slowly increasing steer reached {np.max(ay) / G:.3f} g, not 0.375 g; cannot determine A")
     k, b = np.polyfit(hw[sel], ay[sel], 1)
     return float((0.3 * G - b) / k)
+
+
+def braking(c: dict, veh: Vehicle | None = None) -> dict:
+    """A braking stop, from the first brake application (pedal above 1 bar) to standstill (speed below 0.5 m/s).
+
+    Stopping distance: the path the CG covered. Ideal: v0^2 / (2 mu g), with v0 the speed at the brake
+    application and mu the true road friction under the car (the mean of its four wheels') over the stop: what a
+    car that used all the road's friction would need. Heading change: max |yaw - yaw at the brake application|;
+    lateral deviation: max |y - y at the brake application| (the lane runs along world x). Pass: heading change
+    <= 10 deg, lateral deviation <= 1 m and stopping distance <= 1.3 x ideal. A car that did not stop in the run
+    has no stopping distance (None and the reason); it fails if it already missed a target, else its verdict is
+    None (not evaluated). With `veh`: the locked-wheel stopping distance for comparison, v0^2 / (2 mu_s g) with
+    mu_s the tyres' sliding friction at their static loads (TMeasy F^S over F_z, scaled by mu over the tyre's
+    reference friction)."""
+    t, v = c["time_s"], c["speed_mps"]
+    on = np.flatnonzero(c["pedal_pressure_pa"] > BRAKE_ON_PA)
+    if not on.size:
+        raise ValueError(f"the pedal never exceeded {pa_to_bar(BRAKE_ON_PA):g} bar: no brake application to measure")
+    k0 = int(on[0])
+    still = np.flatnonzero(v[k0:] < STANDSTILL_MPS)
+    stopped = bool(still.size)
+    k1 = k0 + int(still[0]) if stopped else len(t) - 1
+    seg = slice(k0, k1 + 1)
+    travelled = float(np.sum(np.hypot(np.diff(c["x_m"][seg]), np.diff(c["y_m"][seg]))))
+    v0 = float(v[k0])
+    mu = float(np.mean(road_friction(c)[seg]))
+    ideal = v0 ** 2 / (2 * mu * G)
+    heading = math.degrees(float(np.max(np.abs(c["yaw_rad"][seg] - c["yaw_rad"][k0]))))
+    lateral = float(np.max(np.abs(c["y_m"][seg] - c["y_m"][k0])))
+    ratio = travelled / ideal
+    kept = heading <= BRAKING_MAX_HEADING_DEG and lateral <= BRAKING_MAX_LATERAL_M
+    if stopped:
+        verdict = bool(kept and ratio <= BRAKING_MAX_DISTANCE_RATIO)
+    else:                        # what it missed already fails it; the distance alone cannot be judged yet
+        verdict = False if not kept or ratio > BRAKING_MAX_DISTANCE_RATIO else None
+    out = {"brake_start_s": float(t[k0]), "speed_at_brake_start_kmh": float(mps_to_kmh(v0)),
+           "stopped": stopped, "stop_time_s": float(t[k1]) if stopped else None,
+           "stopping_distance_m": travelled if stopped else None,
+           "stopping_distance_reason": None if stopped else (
+               f"the car did not stop in the run: {mps_to_kmh(float(v[-1])):.1f} km/h at its end ({t[-1]:.2f} s)"),
+           "distance_travelled_m": travelled, "mean_friction": mu, "ideal_stopping_distance_m": ideal,
+           "stopping_distance_ratio": ratio if stopped else None, "heading_change_deg": heading,
+           "lateral_deviation_m": lateral, "pass": verdict}
+    if veh is not None:
+        out["locked_wheel_stopping_distance_m"] = v0 ** 2 / (2 * sliding_friction(veh, mu) * G)
+    return out
+
+
+def sliding_friction(veh: Vehicle, mu: float) -> float:
+    """The friction coefficient of the four tyres sliding (locked) at their static loads on a road of friction
+    mu: the sum of their TMeasy longitudinal F^S over the sum of the loads, scaled by mu / the reference friction."""
+    loads = derive(veh).static_wheel_loads_n
+    tyres = (veh.front_tyre, veh.front_tyre, veh.rear_tyre, veh.rear_tyre)
+    force = sum(force_param(fz / ty.nominal_load_n, *ty.longitudinal.sliding_force_n) * mu / ty.reference_friction
+                for ty, fz in zip(tyres, loads))
+    return force / sum(loads)

@@ -29,13 +29,21 @@ def _verdict(m: dict) -> str:
     return {True: "pass", False: "FAIL", None: "n/e"}[m["pass"]]
 
 
+BRAKING_CELLS = (("stop dist. (m)", lambda b: num(b["stopping_distance_m"], "{:.1f}")),
+                 ("ratio to ideal", lambda b: num(b["stopping_distance_ratio"])),
+                 ("heading change (deg)", lambda b: num(b["heading_change_deg"], "{:.1f}")),
+                 ("lat. dev. (m)", lambda b: num(b["lateral_deviation_m"])),
+                 ("braking", _verdict))
+
 STANDARDS = {s.name: s for s in (
     Standard("none", "no standard: general KPIs only"),
     Standard("straight", "straight driving"),
     Standard("paper_sine", "the paper's sinusoidal steering"),
     Standard("ramp_steer", "slow ramp steer (understeer gradient)"),
-    Standard("split_mu_braking", "straight-line braking on split friction"),
-    Standard("straight_braking", "straight-line braking"),
+    Standard("split_mu_braking", "straight-line braking on split friction", "braking",
+             lambda c, sc, veh, amp, a_deg: kpi.braking(c), BRAKING_CELLS),
+    Standard("straight_braking", "straight-line braking", "braking",
+             lambda c, sc, veh, amp, a_deg: kpi.braking(c, veh), BRAKING_CELLS),
     Standard("brake_in_turn", "braking in a steady turn"),
     Standard("mu_step", "cornering across a friction step"),
     Standard("fmvss126_sis", "FMVSS 126 slowly increasing steer: finds A", "fmvss126_sis",

@@ -1,7 +1,8 @@
 """The KPI functions on hand-built signals, each against what theory or the standard's definition gives:
 yaw-rate errors against eq. 15's reference, brake energy of a constant torque, FMVSS 126 BOS/COS from the
 handwheel's definition, its yaw-rate ratios and lateral displacement, ISO 7401 response times of first- and
-second-order step responses, ISO 3888-2 on the course, and A from a linear a_y(handwheel) line."""
+second-order step responses, ISO 3888-2 on the course, A from a linear a_y(handwheel) line, and braking stops of
+constant deceleration against v^2 / 2a."""
 from __future__ import annotations
 
 import math
@@ -12,7 +13,8 @@ import pytest
 
 from ecu.reference import Reference
 from ecu.vehicle_model import VehicleModel
-from hil.kpi import find_a, fmvss126, general, iso3888_2, iso7401, swd_times
+from hil import standards
+from hil.kpi import braking, find_a, fmvss126, general, iso3888_2, iso7401, sliding_friction, swd_times
 from plant_sim import course
 from plant_sim.params import load_vehicle
 from plant_sim.scenario import load_scenario
@@ -422,3 +424,148 @@ def test_rollover_is_the_first_sample_beyond_the_limit():
     roll = np.radians(np.minimum(30.0 * t, 75.0))                       # passes 60 deg at 2.0 s
     assert rollover(columns(t, roll_rad=roll)) == {"rolled_over": True, "time_s": pytest.approx(2.01)}
     assert rollover(columns(t, roll_rad=np.radians(np.full_like(t, 59.0))))["rolled_over"] is False
+
+
+# --- braking ------------------------------------------------------------------------------------------------
+
+def stop(v0: float = 27.0, decel: float = 0.8 * G, t_brake: float = 1.0, dt: float = 0.01, end_s: float = 8.0,
+         mu: dict | None = None, heading: float = 0.0) -> dict:
+    """A hand-built stop: v0 until t_brake (the pedal steps to 150 bar there, after 0.5 bar of a resting foot),
+    then a constant deceleration to rest, along a line at `heading` to world x from (5, 2)."""
+    t = np.round(np.arange(0.0, end_s, dt), 10)
+    tau = np.clip(t - t_brake, 0.0, None)
+    v = np.clip(v0 - decel * tau, 0.0, None)
+    t_stop = v0 / decel
+    s = v0 * np.minimum(t, t_brake) + np.where(tau < t_stop, v0 * tau - decel * tau ** 2 / 2, v0 ** 2 / (2 * decel))
+    pedal = np.where(t >= t_brake, 150e5, np.where(t >= 0.5, 0.5e5, 0.0))
+    c = {"time_s": t, "speed_mps": v, "pedal_pressure_pa": pedal, "x_m": 5.0 + s * math.cos(heading),
+         "y_m": 2.0 + s * math.sin(heading), "yaw_rad": np.full_like(t, heading)}
+    c.update({f"mu_{w}": np.ones_like(t) for w in WHEELS})
+    c.update({f"mu_{w}": np.full_like(t, m) for w, m in (mu or {}).items()})
+    return c
+
+
+def first_below(c: dict, speed: float) -> int:
+    return int(np.argmax(c["speed_mps"] < speed))
+
+
+@pytest.mark.parametrize("decel_g,ratio,verdict", [(0.8, 1.25, True), (0.7, 1 / 0.7, False), (1.0, 1.0, True)])
+def test_a_constant_deceleration_stops_in_v_squared_over_2a(decel_g, ratio, verdict):
+    v0 = 27.0
+    c = stop(v0, decel_g * G)
+    b = braking(c)
+    assert b["brake_start_s"] == pytest.approx(1.0)                  # 150 bar, not the 0.5 bar before it
+    assert b["speed_at_brake_start_kmh"] == pytest.approx(v0 * 3.6)
+    k = first_below(c, 0.5)                                          # standstill: the first sample below 0.5 m/s
+    assert b["stopped"] and b["stop_time_s"] == pytest.approx(c["time_s"][k])
+    assert b["stopping_distance_m"] == pytest.approx((v0 ** 2 - c["speed_mps"][k] ** 2) / (2 * decel_g * G), rel=1e-9)
+    assert b["stopping_distance_m"] == pytest.approx(v0 ** 2 / (2 * decel_g * G), abs=0.02)
+    assert b["mean_friction"] == pytest.approx(1.0)
+    assert b["ideal_stopping_distance_m"] == pytest.approx(v0 ** 2 / (2 * G))
+    assert b["stopping_distance_ratio"] == pytest.approx(ratio, abs=1e-3)
+    assert b["heading_change_deg"] == 0.0 and b["lateral_deviation_m"] == 0.0
+    assert b["pass"] is verdict and "locked_wheel_stopping_distance_m" not in b
+
+
+def test_the_distance_is_the_path_covered_in_any_direction():
+    straight, slanted = braking(stop()), braking(stop(heading=0.3))
+    assert slanted["stopping_distance_m"] == pytest.approx(straight["stopping_distance_m"], rel=1e-9)
+    assert slanted["heading_change_deg"] == 0.0                      # it brakes along its heading at the start
+
+
+def test_the_ideal_distance_takes_the_mean_friction_under_the_wheels_over_the_stop():
+    """Split friction (left wheels 0.2, right 1.0): mu = 0.6. After the stop the car stands on ice: not counted."""
+    c = stop(decel=0.5 * G, mu={"fl": 0.2, "rl": 0.2})
+    k = first_below(c, 0.5)
+    for w in WHEELS:
+        c[f"mu_{w}"][k + 1:] = 0.2
+    b = braking(c)
+    assert b["mean_friction"] == pytest.approx(0.6)
+    assert b["ideal_stopping_distance_m"] == pytest.approx(27.0 ** 2 / (2 * 0.6 * G))
+    assert b["stopping_distance_ratio"] == pytest.approx(0.6 / 0.5, abs=1e-3) and b["pass"] is True
+
+
+@pytest.mark.parametrize("yaw_deg,drift_m,verdict", [(9.0, 0.9, True), (11.0, 0.2, False), (3.0, 1.1, False)])
+def test_heading_change_and_lateral_deviation_from_the_brake_application(yaw_deg, drift_m, verdict):
+    """The car sits at yaw 0.05 rad and y = 2 m when the brakes go on; it turns by yaw_deg (to the right, then
+    part of the way back) and drifts by drift_m to the left: both counted from there, as magnitudes."""
+    c = stop()
+    t = c["time_s"]
+    tau = np.clip(t - 1.0, 0.0, None)
+    k = first_below(c, 0.5)
+    shape = np.sin(np.pi * np.clip(tau / (t[k] - 1.0), 0.0, 1.0) * 0.75)     # up to 1, back to 0.71 at the stop
+    c["yaw_rad"] = 0.05 - math.radians(yaw_deg) * shape
+    c["y_m"] = c["y_m"] + drift_m * shape
+    c["yaw_rad"][k + 1:] += 1.0                                              # after the stop: not counted
+    b = braking(c)
+    assert b["heading_change_deg"] == pytest.approx(yaw_deg, rel=1e-3)
+    assert b["lateral_deviation_m"] == pytest.approx(drift_m, rel=1e-3)
+    assert b["pass"] is verdict
+
+
+def test_a_car_that_does_not_stop_has_no_stopping_distance_and_the_reason():
+    """The run ends 1 s into a 0.8 g stop (27 m/s less 7.8 m/s at 1.99 s): within every target so far."""
+    c = stop(end_s=2.0)
+    b = braking(c)
+    assert b["stopped"] is False and b["stop_time_s"] is None
+    assert b["stopping_distance_m"] is None and b["stopping_distance_ratio"] is None
+    end_kmh = (27.0 - 0.8 * G * 0.99) * 3.6
+    assert b["stopping_distance_reason"] == f"the car did not stop in the run: {end_kmh:.1f} km/h at its end (1.99 s)"
+    assert b["distance_travelled_m"] == pytest.approx(27.0 * 0.99 - 0.8 * G * 0.99 ** 2 / 2, rel=1e-9)
+    assert b["pass"] is None                                                  # nothing missed yet: not evaluated
+    slow = braking(stop(decel=0.1 * G, end_s=6.0))                          # 122 m in 5 s: 3.3 x ideal already
+    assert slow["stopping_distance_m"] is None and slow["pass"] is False
+    turned = stop(end_s=2.0)
+    turned["yaw_rad"][150:] = math.radians(15.0)
+    assert braking(turned)["pass"] is False
+
+
+def test_a_run_without_braking_has_no_braking_metrics():
+    c = stop()
+    c["pedal_pressure_pa"] = np.full_like(c["time_s"], 0.9e5)
+    with pytest.raises(ValueError, match="never exceeded 1 bar"):
+        braking(c)
+    sc = load_scenario("straight_braking")
+    got = standards.metrics(c, sc, load_vehicle("sedan"), 0.0, None)
+    assert got["braking"] is None and "never exceeded 1 bar" in got["braking_error"]
+
+
+def test_the_locked_wheel_distance_uses_the_tyres_sliding_friction():
+    """With each tyre's nominal load at its static load, F^S is the tyre's first sliding-force point (TMeasy's
+    load point F_z^N): mu_s = sum F^S / sum F_z, scaled by the road's friction over the tyre's reference."""
+    veh = load_vehicle("sedan")
+    from plant_sim.derived import derive
+    fz_f, _, fz_r, _ = derive(veh).static_wheel_loads_n
+    at_load = replace(veh, front_tyre=replace(veh.front_tyre, nominal_load_n=fz_f),
+                      rear_tyre=replace(veh.rear_tyre, nominal_load_n=fz_r))
+    fs_f, fs_r = veh.front_tyre.longitudinal.sliding_force_n[0], veh.rear_tyre.longitudinal.sliding_force_n[0]
+    mu_s = (fs_f + fs_r) / (fz_f + fz_r) / veh.front_tyre.reference_friction
+    assert sliding_friction(at_load, 1.0) == pytest.approx(mu_s, rel=1e-12)
+    assert sliding_friction(at_load, 0.3) == pytest.approx(0.3 * mu_s, rel=1e-12)
+    b = braking(stop(), veh)
+    assert b["locked_wheel_stopping_distance_m"] == pytest.approx(27.0 ** 2 / (2 * G * sliding_friction(veh, 1.0)))
+
+
+def test_braking_cells_for_the_tables():
+    sc = load_scenario("straight_braking")
+    rep = {"braking": braking(stop())}
+    b = rep["braking"]
+    assert standards.cells(rep) == [("stop dist. (m)", f"{b['stopping_distance_m']:.1f}"),
+                                    ("ratio to ideal", "1.25"), ("heading change (deg)", "0.0"),
+                                    ("lat. dev. (m)", "0.00"), ("braking", "pass")]
+    assert standards.verdict(rep) is True and standards.standard(sc.standard).key == "braking"
+    unfinished = {"braking": braking(stop(end_s=2.0))}
+    assert [cell for _, cell in standards.cells(unfinished)] == ["-", "-", "0.0", "0.00", "n/e"]
+
+
+@pytest.mark.parametrize("name", ["sedan", "suv"])
+def test_the_plants_locked_stop_is_near_the_locked_wheel_estimate(name):
+    """The plant's straight panic stop (every wheel locked, no ECU) against v0^2 / (2 mu_s g): a little longer, as
+    the braking pitch loads the front tyres, whose sliding force grows less than their load."""
+    from plant_sim.signals import truth_columns
+    from plant_sim.simulate import simulate
+    veh = load_vehicle(name)
+    b = braking(truth_columns(simulate(load_scenario("straight_braking"), veh).rec), veh)
+    assert b["stopped"] and b["lateral_deviation_m"] < 0.05 and b["heading_change_deg"] < 0.5
+    est = b["locked_wheel_stopping_distance_m"]
+    assert est < b["stopping_distance_m"] < 1.08 * est
