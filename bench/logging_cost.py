@@ -124,7 +124,7 @@ def _plant_loop(sched: _Schedule, log, lates: dict) -> None:
         _wait_until(deadline)
         now = time.perf_counter()
         late = now - deadline
-        reading = sensors.read(run.x, run.u, ECU_PERIOD_S) if i % 10 == 0 else None
+        reading = sensors.read(run.x, run.u, ECU_PERIOD_S, run.t) if i % 10 == 0 else None
         run.advance(1)
         if sched.logging(deadline):
             log.add(run.t, run.x, run.y, run.u, reading, lateness_s=late, compute_s=time.perf_counter() - now)

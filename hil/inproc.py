@@ -46,7 +46,8 @@ def run_inproc(scenario: Scenario, vehicle: Vehicle, mode: str, vm: VehicleModel
     loop = ClosedLoop(run)
     while not run.done:
         t = run.t
-        for fid, data in plant.sensor_frames(sensors.read(run.x, run.u, tuning.period_s), t):
+        reading = sensors.read(run.x, run.u, tuning.period_s, t)
+        for fid, data in plant.sensor_frames(reading, t, sensors.invalid(t)):
             ecu.feed(fid, data, t)
         out = core.step(ecu.inputs(t))
         for fid, data in ecu.command_frames(out, t):

@@ -114,15 +114,15 @@ class PlantProcess(Node):
         """Compile (or load) the kernels before the start, on throwaway state."""
         warm_up()
         run = self.run_
-        SensorCluster.for_run(run).read(run.x.copy(), run.u.copy(), self.sensor_period)
+        SensorCluster.for_run(run).read(run.x.copy(), run.u.copy(), self.sensor_period, run.t)
 
     # --- the wire --------------------------------------------------------------------------------------------
     def send(self, fid: int, data: bytes) -> None:
         self.tx_errors += not send_frame(self.bus, fid, data)
 
     def send_sensors(self, t: float) -> None:
-        reading = self.reading = self.sensors.read(self.run_.x, self.run_.u, self.sensor_period)
-        for fid, data in self.frames.sensor_frames(reading, t):
+        reading = self.reading = self.sensors.read(self.run_.x, self.run_.u, self.sensor_period, t)
+        for fid, data in self.frames.sensor_frames(reading, t, self.sensors.invalid(t)):
             if fid == self.dynamics_id:
                 self.latency.on_send(self.frames.dyn_counter, time.monotonic())
             self.send(fid, data)

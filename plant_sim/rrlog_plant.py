@@ -78,14 +78,15 @@ class PlantLog(NodeLog):
 
 def replay_sensors(run: Run, period_s: float) -> tuple[np.ndarray, np.ndarray]:
     """The readings at each ECU period of a finished run, recomputed from its recorded states by a fresh sensor
-    cluster (same seed, same order, so the same noise); the handwheel is the one recorded at the step's start."""
+    cluster (same seed, same order, so the same noise and faults); the handwheel is the one recorded at the step's
+    start."""
     rec = run.rec
     every = max(1, int(round(period_s / rec.dt)))
     sc = SensorCluster.for_run(run)
     rows = range(0, len(rec.t), every)
     out = np.empty((len(rows), L.N_SENSORS))
     for j, r in enumerate(rows):
-        out[j] = sc.read(rec.x[r], rec.u[r], period_s)
+        out[j] = sc.read(rec.x[r], rec.u[r], period_s, rec.t[r])
     return rec.t[::every], out
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from common.units import bar_to_pa, kmh_to_mps
 from typedtoml import bounds, load, resolve
 
-from . import course
+from . import course, faults
 from . import layout as D
 from .derived import Derived, derive
 from .params import HERE, Vehicle
@@ -100,6 +100,23 @@ class Course:
 
 
 @dataclass(frozen=True)
+class SensorFault:
+    """A faulty sensor (plant_sim.faults): what its reading becomes from start_s until end_s."""
+    signal: str = field(metadata=bounds(doc="a sensor slot of plant_sim.layout.SENSORS: wheel_speed_fl .. rr,"
+                                            " yaw_rate, lat_accel, long_accel, handwheel, handwheel_rate,"
+                                            " master_pressure"))
+    kind: Literal[faults.KINDS] = field(metadata=bounds(doc="offset, stuck, drift or dropout"))
+    start_s: float = field(metadata=bounds(ge=0))
+    end_s: float | None = field(default=None, metadata=bounds(doc="the sensor recovers here (never without)"))
+    value: float = field(default=0.0, metadata=bounds(doc="offset: the offset; drift: its growth per second"))
+    unit: str = field(default="", metadata=bounds(doc="the value's unit, one that converts to the signal's SI unit"
+                                                      " (deg/s for a yaw rate)"))
+
+    def validate(self) -> None:
+        faults.check(self)
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     description: str
@@ -110,6 +127,7 @@ class Scenario:
     brake: Brake = Brake()
     road: Road = Road()
     course: Course | None = None
+    sensor_faults: tuple[SensorFault, ...] = ()
     source_file: str = ""
 
     def validate(self) -> None:

@@ -1,5 +1,6 @@
 """The ESC sensor cluster: four wheel speeds, yaw rate, lateral and longitudinal acceleration at the sensor
-position, handwheel angle and master-cylinder pressure, with optional noise, bias and resolution from a seed.
+position, handwheel angle and master-cylinder pressure, with optional noise, bias and resolution from a seed, and
+the scenario's sensor faults (plant_sim.faults) on what it sends.
 
 Wheel speeds are the wheels' circumferential speeds at the nominal (static) dynamic radius, as an ESC converts its
 tooth counts. The accelerometers read specific force in body axes at the sensor, gravity included, so a rolled body
@@ -12,13 +13,16 @@ import math
 import numpy as np
 
 from . import layout as L
+from .faults import SensorFaults
 from .model import N_WS, evaluate
 from .params import Sensors
 
 
 class SensorCluster:
-    def __init__(self, cfg: Sensors, p: np.ndarray, road: np.ndarray, radii: tuple[float, ...]):
+    def __init__(self, cfg: Sensors, p: np.ndarray, road: np.ndarray, radii: tuple[float, ...],
+                 faults: SensorFaults | None = None):
         self.cfg, self.p, self.road = cfg, p, road
+        self.faults = faults or SensorFaults()
         self.radii = np.asarray(radii)
         self.rng = np.random.default_rng(cfg.seed)
         self._ws = np.zeros(N_WS)
@@ -27,12 +31,15 @@ class SensorCluster:
 
     @classmethod
     def for_run(cls, run, cfg: Sensors | None = None) -> "SensorCluster":
-        """The cluster of a `simulate.Run`'s vehicle (or `cfg`), on its parameters, road and tyre radii."""
+        """The cluster of a `simulate.Run`'s vehicle (or `cfg`), on its parameters, road and tyre radii, with its
+        scenario's sensor faults."""
         cfg = run.vehicle.spec.sensors if cfg is None else cfg
-        return cls(cfg, run.p, run.prep.road, run.prep.derived.dynamic_radii_m)
+        return cls(cfg, run.p, run.prep.road, run.prep.derived.dynamic_radii_m,
+                   SensorFaults(run.scenario.sensor_faults))
 
-    def read(self, x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
-        """The reading at state x and inputs u, laid out by `layout.SENSORS`; `dt` since the last one."""
+    def read(self, x: np.ndarray, u: np.ndarray, dt: float, t: float) -> np.ndarray:
+        """The reading sent at time t from state x and inputs u, laid out by `layout.SENSORS`; `dt` since the
+        last one. Faulty sensors send what their fault makes of it (a dropout sends 0: see `invalid`)."""
         evaluate(x, u, self.p, self.road, self._ws, self._y)
         c = self.cfg
         f = specific_force(x, self._y, c.imu_position_m, self.p[L.P_G])
@@ -52,7 +59,13 @@ class SensorCluster:
         pressure = max(float(u[L.U_PEDAL] + c.pressure_noise_pa * n[5]), 0.0)
         out[L.S_MASTER_PRESSURE] = pressure
         out[L.S_BRAKE_SWITCH] = float(pressure > L.BRAKE_SWITCH_PA)
+        if self.faults:
+            self.faults.apply(out, t)
         return out
+
+    def invalid(self, t: float) -> frozenset[str]:
+        """The slots whose sensors report their values invalid at t (their quality bits go out cleared)."""
+        return self.faults.invalid(t)
 
     @property
     def _noisy(self) -> bool:

@@ -87,7 +87,7 @@ def test_loop_api_through_writer_processes(tmp_path):
     sensors = SensorCluster.for_run(run)
     steps = 0
     while not run.done:
-        reading = sensors.read(run.x, run.u, 0.01) if run.k % 10 == 0 else None
+        reading = sensors.read(run.x, run.u, 0.01, run.t) if run.k % 10 == 0 else None
         plant.add(run.t, run.x, run.y, run.u, reading, lateness_s=1e-5, compute_s=2e-5)
         run.advance(1)
         steps += 1
