@@ -28,7 +28,7 @@ def state(prep, y=0.0, yaw=0.0, speed=20.0):
     return x
 
 
-def stanley(veh, prep, y, yaw, speed):
+def stanley(veh, y, yaw, speed):
     """REFERENCE for a straight line on y = 0 (no curvature, so no feed-forward): road-wheel angle = heading
     error + atan(k e / v), e the lateral error towards the line, times the steering ratio."""
     k = load_scenario("straight_braking").steering.gain_per_s
@@ -50,7 +50,7 @@ def test_the_straight_course_is_the_lane_the_car_starts_in():
 def test_the_driver_steers_by_the_stanley_law(prepared, y, yaw, speed):
     veh, prep = prepared
     got = path_follower(state(prep, y, yaw, speed), prep.driver, prep.path)
-    assert got == pytest.approx(stanley(veh, prep, y, yaw, speed), abs=1e-12)
+    assert got == pytest.approx(stanley(veh, y, yaw, speed), abs=1e-12)
 
 
 @pytest.mark.parametrize("turns", [1, -1, 3])
