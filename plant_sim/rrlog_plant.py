@@ -46,7 +46,7 @@ def geometry(vehicle: Vehicle) -> dict:
 
 
 def course_cones(vehicle: Vehicle, scenario: Scenario | None) -> list | None:
-    if scenario is None or scenario.course is None:
+    if scenario is None or scenario.course is None or scenario.course.type != "iso3888_2":
         return None
     return cones(vehicle.spec.body.width_m, scenario.course.start_x_m).tolist()
 
@@ -78,14 +78,15 @@ class PlantLog(NodeLog):
 
 def replay_sensors(run: Run, period_s: float) -> tuple[np.ndarray, np.ndarray]:
     """The readings at each ECU period of a finished run, recomputed from its recorded states by a fresh sensor
-    cluster (same seed, same order, so the same noise); the handwheel is the one recorded at the step's start."""
+    cluster (same seed, same order, so the same noise and faults); the handwheel is the one recorded at the step's
+    start."""
     rec = run.rec
     every = max(1, int(round(period_s / rec.dt)))
     sc = SensorCluster.for_run(run)
     rows = range(0, len(rec.t), every)
     out = np.empty((len(rows), L.N_SENSORS))
     for j, r in enumerate(rows):
-        out[j] = sc.read(rec.x[r], rec.u[r], period_s)
+        out[j] = sc.read(rec.x[r], rec.u[r], period_s, rec.t[r])
     return rec.t[::every], out
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from common.units import bar_to_pa, kmh_to_mps
 from typedtoml import bounds, load, resolve
 
-from . import course
+from . import course, faults
 from . import layout as D
 from .derived import Derived, derive
 from .params import HERE, Vehicle
@@ -91,10 +91,29 @@ class Road:
 
 @dataclass(frozen=True)
 class Course:
-    type: Literal["iso3888_2"] = "iso3888_2"
+    """The line a 'path' steering follows: the ISO 3888-2 course, or `straight`, the lane the car starts in
+    (along world x, centred on y = 0; start_x_m and margin_m are the ISO course's)."""
+    type: Literal[course.COURSE_TYPES] = "iso3888_2"
     start_x_m: float = field(default=40.0, metadata=bounds(ge=0, doc="world x of the course entry"))
     margin_m: float = field(default=0.1, metadata=bounds(ge=0, le=0.5, doc="the driver's line keeps the body"
                                                                         " this far inside the lane edges"))
+
+
+@dataclass(frozen=True)
+class SensorFault:
+    """A faulty sensor (plant_sim.faults): what its reading becomes from start_s until end_s."""
+    signal: str = field(metadata=bounds(doc="a sensor slot of plant_sim.layout.SENSORS: wheel_speed_fl .. rr,"
+                                            " yaw_rate, lat_accel, long_accel, handwheel, handwheel_rate,"
+                                            " master_pressure"))
+    kind: Literal[faults.KINDS] = field(metadata=bounds(doc="offset, stuck, drift or dropout"))
+    start_s: float = field(metadata=bounds(ge=0))
+    end_s: float | None = field(default=None, metadata=bounds(doc="the sensor recovers here (never without)"))
+    value: float = field(default=0.0, metadata=bounds(doc="offset: the offset; drift: its growth per second"))
+    unit: str = field(default="", metadata=bounds(doc="the value's unit, one that converts to the signal's SI unit"
+                                                      " (deg/s for a yaw rate)"))
+
+    def validate(self) -> None:
+        faults.check(self)
 
 
 @dataclass(frozen=True)
@@ -108,6 +127,7 @@ class Scenario:
     brake: Brake = Brake()
     road: Road = Road()
     course: Course | None = None
+    sensor_faults: tuple[SensorFault, ...] = ()
     source_file: str = ""
 
     def validate(self) -> None:
@@ -193,5 +213,6 @@ def prepare(sc: Scenario, veh: Vehicle) -> Prepared:
     path[1, 0] = 1.0
     if sc.course is not None:
         x_end = sc.course.start_x_m + course.COURSE_LENGTH_M + v0 * sc.duration_s
-        path = course.reference_line(veh.spec.body.width_m, sc.course.start_x_m, sc.course.margin_m, x_end)
+        c = sc.course
+        path = course.line(c.type, veh.spec.body.width_m, c.start_x_m, c.margin_m, x_end)
     return Prepared(a, np.array(road, dtype=float), path, v0, d)
