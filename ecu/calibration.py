@@ -18,6 +18,7 @@ from .estimation import Estimation
 from .modes.allocation import AllocationTuning
 from .modes.integrated import IntegratedTuning
 from .reference import Reference
+from .split import SplitTuning
 
 HERE = Path(__file__).parent
 TUNING_DIR = HERE / "tuning"
@@ -35,6 +36,7 @@ class Tuning:
     allocation: AllocationTuning
     abs: AbsTuning = AbsTuning()
     authority: AuthorityTuning = AuthorityTuning()
+    split: SplitTuning = SplitTuning()
     plausibility: Plausibility = Plausibility()
     fault_fade_s: float = field(default=0.3, metadata=bounds(gt=0, doc="commands ramp to zero over this on a"
                                                                         " fault"))

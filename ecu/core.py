@@ -22,11 +22,13 @@ from .calibration import Tuning
 from .conditioning import check_inputs
 from .esp import BrakeAllocator
 from .estimation import Estimator
+from .hydraulics import WheelPressures
 from .modes import Situation, mode_class
 from .reference import desired_yaw_rate, sideslip_bound
 from .signals import Commands, CycleLog, Faults, Inputs, Outputs
+from .split import SplitMoment, equivalent_steer
 from .vehicle_model import VehicleModel
-from .wheels import wheel_motion
+from .wheels import WheelMotion, wheel_motion
 
 CONTROL_MARGIN_PA = bar_to_pa(0.5)     # a wheel whose target is this close to the master cylinder's just follows it
 
@@ -43,7 +45,8 @@ class EcuCore:
         self.mode = cls(tuning, vm, self.afs, self.brakes)
         self.yaw_error_prev = 0.0
         self.cycles = 0
-        self.pressure = [0.0] * 4        # what the ECU asked of each wheel last cycle (absolute), Pa
+        self.hydraulics = WheelPressures(vm)
+        self.split = SplitMoment(tuning.split)
 
     def step(self, inp: Inputs) -> Outputs:
         dt, vm, tu = self.dt, self.vm, self.tuning
@@ -51,14 +54,23 @@ class EcuCore:
                         range=not inp.timeout and not check_inputs(inp, tu.plausibility))
         if faults.any:
             return self._fault(inp, faults)
-        braked = tuple(p > bar_to_pa(tu.estimation.braked_wheel_bar) for p in self.pressure)
-        est = self.estimator.update(inp, dt, self.brakes.moment_of(self.brakes.pressure), braked)
+        wheel_pressure = self.hydraulics.update(dt)
+        braked = tuple(p > bar_to_pa(tu.estimation.braked_wheel_bar) for p in wheel_pressure)
+        est = self.estimator.update(inp, dt, self.brakes.moment_of(wheel_pressure), braked)
         v = est.speed_mps
         mu = tu.reference.friction
         delta_driver = vm.road_wheel(inp.handwheel)
         beta, beta_rate = est.beta_rad, est.beta_rate_radps
         motion = wheel_motion(vm, v, beta, inp.yaw_rate, delta_driver + self.afs.command, inp.wheel_speed)
-        r_d = desired_yaw_rate(delta_driver, v, vm, tu.reference, mu)
+        caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap)) if self.abs else \
+            (math.inf,) * 4
+        base = tuple(min(inp.master_pressure, c) for c in caps)      # the driver's pressure as ABS lets it through
+        m_split = self.split.update(self.brakes.moment_of(base), bool(self.abs and any(self.abs.active)),
+                                    est.lat_accel_mps2, dt)
+        delta_split = equivalent_steer(vm, m_split)
+        feed_forward = -tu.split.compensation * delta_split if self.mode.steers else 0.0
+        feed_forward = max(-self.afs.limit, min(self.afs.limit, feed_forward))
+        r_d = desired_yaw_rate(delta_driver + delta_split + feed_forward, v, vm, tu.reference, mu)
         beta_bound = sideslip_bound(tu.reference, mu)
         e_r = inp.yaw_rate - r_d
         e_r_dot = (e_r - self.yaw_error_prev) / dt if self.cycles else 0.0
@@ -67,16 +79,15 @@ class EcuCore:
         oversteer = inp.yaw_rate * e_r > 0.0 or abs(beta) > beta_bound
         understeer = not oversteer and r_d * e_r < 0.0
         alpha_f = front_slip_angle(delta_driver + self.afs.command, beta, inp.yaw_rate, v, vm)
-        caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap)) if self.abs else \
-            (math.inf,) * 4
         d = self.mode.step(Situation(
             dt, v, inp.yaw_rate, r_d, e_r, e_r_dot, beta, beta_rate, oversteer, delta_driver,
             v < kmh_to_mps(tu.reference.min_speed_kmh), mu=mu, beta_bound=beta_bound, front_slip=alpha_f,
             authority=authority(alpha_f, mu, tu.authority), lat_accel=est.lat_accel_mps2, long_accel=inp.long_accel,
-            yaw_accel=est.yaw_accel_radps2, master_pressure=inp.master_pressure, abs_cap=caps))
+            yaw_accel=est.yaw_accel_radps2, master_pressure=inp.master_pressure, abs_cap=caps,
+            base_pressure=base, split_steer=feed_forward))
         afs_cmd = self.afs.update(d.afs_target, e_r, dt)
         esp = self.brakes.update(d.esp_demand, dt)
-        commands = self.brake_commands(afs_cmd, esp, inp.master_pressure, motion.slip, v, mu)
+        commands = self.brake_commands(afs_cmd, esp, inp.master_pressure, caps, motion, wheel_pressure, v, mu)
         log = CycleLog(
             speed_est=v, beta_est=beta, beta_model=est.beta_model_rad, beta_rate_est=beta_rate, ref_yaw_rate=r_d,
             yaw_error=e_r, yaw_accel_est=est.yaw_accel_radps2, lat_accel_cg=est.lat_accel_mps2,
@@ -89,15 +100,18 @@ class EcuCore:
             abs_active=float(any(self.abs.active)) if self.abs else 0.0)
         return Outputs(commands, faults, False, inp.sensor_counter, log)
 
-    def brake_commands(self, afs_cmd: float, esp: list[float], master: float, slip: tuple[float, ...],
-                       speed: float, mu: float) -> Commands:
-        """Each wheel's request is the driver's master-cylinder pressure plus the ESP's; ABS lowers it where the
-        wheel would lock. A wheel is controlled (its valves hold it at the target) where the target differs from
+    def brake_commands(self, afs_cmd: float, esp: list[float], master: float, caps, motion: WheelMotion,
+                       wheel_pressure: list[float], speed: float, mu: float) -> Commands:
+        """Each wheel's request is the driver's master-cylinder pressure (as ABS let it through last cycle, `caps`)
+        plus the ESP's change, which may take pressure off; ABS lowers it where the wheel would lock. A wheel is controlled (its valves hold it at the target) where the target differs from
         the master cylinder's; the others follow the pedal."""
-        request = [min(master + p, self.brakes.pmax) for p in esp]
-        target = self.abs.update(request, slip, speed, mu, self.dt) if self.abs else request
+        request = [min(master + max(p, 0.0), self.brakes.pmax) for p in esp]
+        target = self.abs.update(request, motion.slip, motion.plane_speed, wheel_pressure, speed, mu, self.dt,
+                                 esp) if self.abs else request
+        # pressure taken off: below what the wheel had (the driver's through ABS)
+        target = [min(p, max(min(master, c) + d, 0.0)) if d < 0.0 else p for p, c, d in zip(target, caps, esp)]
         ctl = tuple(1.0 if abs(p - master) > CONTROL_MARGIN_PA else 0.0 for p in target)
-        self.pressure = [p if c else master for p, c in zip(target, ctl)]
+        self.hydraulics.command([p if c else master for p, c in zip(target, ctl)])
         return Commands(afs_cmd, tuple(p if c else 0.0 for p, c in zip(target, ctl)), ctl)
 
     def _fault(self, inp: Inputs, faults: Faults) -> Outputs:
@@ -110,6 +124,7 @@ class EcuCore:
         if self.abs:
             self.abs.reset()
         self.estimator.restart()
+        self.split.reset()
         self.cycles = 0
-        self.pressure = [0.0] * 4
+        self.hydraulics.command([inp.master_pressure if math.isfinite(inp.master_pressure) else 0.0] * 4)
         return Outputs(Commands(angle, (0.0,) * 4, (0.0,) * 4), faults, True, inp.sensor_counter, CycleLog(fault=1.0))

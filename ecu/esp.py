@@ -1,16 +1,18 @@
-"""Lower layer, brakes: the ESP corrective yaw moment and its single-wheel brake pressure.
+"""Lower layer, brakes: the ESP corrective yaw moment and its wheel pressures.
 
 The moment law is PD on the yaw-rate error plus PD on the sideslip. Its allocation: oversteer brakes the front
 outer wheel, understeer the rear inner one; a brake force F at a wheel on half-track t/2 gives |M| = F t/2, and the
-force comes from the pressure through the brake gain and the wheel radius. Each wheel's request is limited in
-pressure and rate; the ABS below it (ecu.abs) keeps a braked wheel from locking.
+force comes from the pressure through the brake gain and the wheel radius. While the driver brakes, what that wheel
+cannot add (ABS's cap, the pressure limit) comes from taking pressure off the other wheel of its axle. Each wheel's
+change is limited in pressure and rate; the ABS below it (ecu.abs) keeps a braked wheel from locking.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from common.units import PA_PER_BAR, bar_to_pa
-from common.wheels import FL, FR, RL, RR, is_front
+from common.wheels import FL, FR, RL, RR, is_front, other_side
 from typedtoml import bounds
 
 from .activation import Activation
@@ -57,34 +59,38 @@ class BrakeAllocator:
         """Every request to zero at once (the slip limiter's ceilings stand)."""
         self.pressure = [0.0] * 4
 
-    def demand(self, moment: float, oversteer: bool) -> list[float]:
-        """Wheel pressures (Pa) that produce |moment| on one wheel."""
-        vm = self.vm
+    def demand(self, moment: float, oversteer: bool, base=(0.0,) * 4, cap=None) -> list[float]:
+        """Pressure changes (Pa) on each wheel's `base` (the driver's, as ABS lets it through) that produce
+        `moment`: added on the chosen wheel up to its ceiling (the request limit, or what ABS lets it have,
+        `cap`), the rest by taking pressure off the other wheel of its axle, at most its base (the valves lower
+        a wheel below the master cylinder's: on split friction the braked wheel on ice has no room, the dry one
+        has pressure to give)."""
         out = [0.0] * 4
         if moment == 0.0 or (not oversteer and not self.t.understeer_brakes):
             return out
         w = braked_wheel(moment, oversteer)
-        gain = (vm.brake_gain_front_nmpbar if is_front(w) else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
-        out[w] = abs(moment) / abs(vm.wheel_y_m[w]) * vm.wheel_radius_m / gain
+        force = abs(moment) / abs(self.vm.wheel_y_m[w])
+        ceiling = self.pmax if cap is None else min(self.pmax, cap[w])
+        out[w] = min(force / self.gain(w), max(ceiling - base[w], 0.0))
+        other = other_side(w)
+        rest = force - out[w] * self.gain(w)
+        if rest > 0.0 and base[other] > 0.0:
+            out[other] = -min(rest / self.gain(other), base[other])
         return out
 
-    def capacity(self, moment: float, oversteer: bool, cap: list[float] | None = None) -> float:
-        """The largest moment (signed like `moment`) the chosen wheel can give now: its pressure ceiling (the
-        request limit, or what ABS allows it, `cap`)."""
+    def capacity(self, moment: float, oversteer: bool, base=(0.0,) * 4, cap=None) -> float:
+        """The largest moment (signed like `moment`) `demand` can give now."""
         if moment == 0.0:
             return 0.0
-        w = braked_wheel(moment, oversteer)
-        p = [0.0] * 4
-        p[w] = min(self.pmax, cap[w]) if cap is not None else self.pmax
-        return abs(self.moment_of(p)) * (1.0 if moment > 0 else -1.0)
+        return self.moment_of(self.demand(math.copysign(1e9, moment), oversteer, base, cap))
 
     def update(self, demand: list[float], dt: float) -> list[float]:
-        """The ESP's pressures (Pa, on top of the driver's) towards `demand`, rate-limited."""
+        """The ESP's pressure changes (Pa, on the driver's) towards `demand`, rate-limited."""
         step = bar_to_pa(self.t.rate_barps) * dt
         for i in range(4):
-            target = min(max(demand[i], 0.0), self.pmax)
+            target = min(max(demand[i], -self.pmax), self.pmax)
             self.pressure[i] += max(-step, min(step, target - self.pressure[i]))
-            if target == 0.0 and self.pressure[i] < step:
+            if target == 0.0 and abs(self.pressure[i]) < step:
                 self.pressure[i] = 0.0
         return list(self.pressure)
 
@@ -96,10 +102,4 @@ class BrakeAllocator:
 
     def moment_of(self, pressure: list[float]) -> float:
         """The yaw moment (N m) that these pressures produce, as the allocation assumes."""
-        vm = self.vm
-        m = 0.0
-        for i, p in enumerate(pressure):
-            gain = (vm.brake_gain_front_nmpbar if is_front(i) else vm.brake_gain_rear_nmpbar) / PA_PER_BAR
-            force = p * gain / vm.wheel_radius_m
-            m += force * vm.wheel_y_m[i]
-        return m
+        return sum(p * self.gain(i) * y for i, (p, y) in enumerate(zip(pressure, self.vm.wheel_y_m)))

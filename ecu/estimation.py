@@ -72,7 +72,8 @@ class Estimator:
         vm, s = self.vm, self.state
         at_cg = [w + inp.yaw_rate * y for w, y in zip(inp.wheel_speed, vm.wheel_y_m)]
         free = [v for v, b in zip(at_cg, braked) if not b]
-        top = sorted(free or at_cg, reverse=True)[:2]
+        # the two fastest free wheels; every wheel braked: the fastest (the one ABS lets roll up anchors it)
+        top = sorted(free, reverse=True)[:2] if free else [max(at_cg)]
         candidate = sum(top) / len(top)
         if not s.initialised:
             return candidate

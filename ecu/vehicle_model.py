@@ -37,6 +37,9 @@ class VehicleModel:
     imu_x_m: float = field(default=0.0, metadata=bounds(doc="accelerometer ahead of the CG"))
     cg_height_m: float = field(default=0.55, metadata=bounds(gt=0, doc="above the ground, for the load transfer"))
     max_road_wheel_deg: float = field(default=35.0, metadata=bounds(gt=0, doc="the driver's steering's stop"))
+    brake_time_constant_s: float = field(default=0.04, metadata=bounds(gt=0, doc="wheel brake hydraulics' lag"))
+    brake_build_rate_barps: float = field(default=600.0, metadata=POS)
+    brake_release_rate_barps: float = field(default=1200.0, metadata=POS)
 
     @property
     def wheelbase_m(self) -> float:

@@ -19,6 +19,8 @@ def vehicle_model_dict(veh: Vehicle) -> dict:
         "track_front_m": s.front.track_m, "track_rear_m": s.rear.track_m,
         "wheel_radius_m": sum(d.dynamic_radii_m) / 4, "brake_gain_front_nmpbar": s.front.brake_gain_nmpbar,
         "brake_gain_rear_nmpbar": s.rear.brake_gain_nmpbar, "max_brake_pressure_bar": s.brakes.max_pressure_bar,
+        "brake_time_constant_s": s.brakes.time_constant_s, "brake_build_rate_barps": s.brakes.build_rate_barps,
+        "brake_release_rate_barps": s.brakes.release_rate_barps,
         "afs_max_deg": s.steering.afs_max_deg,
         "max_road_wheel_deg": s.steering.max_road_wheel_deg, "afs_rate_dps": s.steering.afs_rate_dps,
         "roll_gradient_radpmps2": d.roll_gradient_radpmps2, "imu_x_m": s.sensors.imu_position_m[0],

@@ -1,4 +1,4 @@
-"""Command line of the harness: run one closed loop, compare modes, run a campaign, the FMVSS 126 procedure, the
+"""Command line of the harness: run one closed loop, compare modes, run a campaign, tune on one, the FMVSS 126 procedure, the
 ISO 3888-2 speed search, view a recording, and the demo."""
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from node.args import Formatter, add_debug_argument, run_command
 
 from .subparsers import campaign, compare, demo, fmvss126, run, search, tune, view
 
-SUBCOMMANDS = (run, compare, campaign, fmvss126, search, view, demo)
+SUBCOMMANDS = (run, compare, campaign, tune, fmvss126, search, view, demo)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -8,11 +8,12 @@ Johansen, IEEE TCST 2010), in units of yaw moment: actuator j gives u_j N m,
 
 - the AFS: u = a l_f C_f delta_c with a the front axle's authority (ecu.authority), bounded by the angle limit and
   by what the rate limit reaches this cycle; no authority, no moment;
-- each wheel: u = y_i f_i for a brake force f_i >= 0 (a left wheel's turns the car left), bounded by the force its
-  friction circle has left beside its lateral force (estimated loads and friction), less what the driver's pedal
-  already uses, and by the pressure limit or ABS's cap. A wheel on the wrong side has no room (the actuators never
-  work against each other); under oversteer the rear wheels keep out (braking them takes rear lateral grip), under
-  understeer the front ones do (their grip is spent);
+- each wheel: u = y_i df_i for a change df_i of its brake force (a left wheel's braking turns the car left): more
+  force up to what its friction circle has left beside its lateral force (estimated loads and friction) and the
+  pressure limit or ABS's cap allow, where more force turns the car the demand's way; less force, down to none of
+  the driver's, where less does (the valves take pressure off: on split friction the dry side gives). Nothing
+  works against the demand; more force goes under oversteer only to the front wheels (braking the rear takes rear
+  lateral grip), under understeer only to the rear ones (the front's grip is spent);
 - the weights r_j rank the actuators by what a newton-metre of theirs costs (the AFS's is cheap, the brakes' costs
   speed); the solution gives each free actuator a share proportional to 1 / r_j, and an actuator at its bound hands
   the rest to the others (solved exactly: a scalar piecewise-linear equation, no iteration).
@@ -86,34 +87,34 @@ class Allocation(Mode):
         t, vm = self.tuning.allocation, self.vm
         trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
         if not (self.act.update(trig, s.dt) and not s.slow):
-            return Demand(afs_authority=s.authority)
+            return Demand(s.split_steer or None, afs_authority=s.authority)
         m = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error, s.yaw_error_rate,
                        s.beta, s.beta_rate)
         gain = vm.lf_m * vm.cornering_stiffness_front_npr * s.authority        # N m per rad of AFS angle now
         a_lo, a_hi = self.afs.reach(s.dt)                                       # the angles this cycle allows
+        a_lo, a_hi = a_lo - s.split_steer, a_hi - s.split_steer                 # on the split-friction feed-forward
         if gain > 0 and (a_hi <= 0 if m > 0 else a_lo >= 0):
             # the AFS is still on the other side: it comes back as fast as it can, the brakes wait (never against)
-            return Demand(a_hi if m > 0 else a_lo, afs_on=True, afs_authority=s.authority, moment_total=m,
-                          moment_afs=gain * (a_hi if m > 0 else a_lo), front_slip_est=s.front_slip)
+            return Demand((a_hi if m > 0 else a_lo) + s.split_steer, afs_on=True, afs_authority=s.authority,
+                          moment_total=m, moment_afs=gain * (a_hi if m > 0 else a_lo), front_slip_est=s.front_slip)
         lo, hi = ([gain * max(a_lo, 0.0)], [gain * a_hi]) if m > 0 else ([gain * a_lo], [gain * min(a_hi, 0.0)])
         r = [t.cost_afs]
         loads = wheel_loads(vm, s.long_accel, s.lat_accel)
         reserve = braking_reserve(vm, s.mu, self.tuning.authority, loads,
                                   lateral_forces(vm, s.lat_accel, s.yaw_accel, loads))
-        forces = []
         for i in range(4):
-            y = vm.wheel_y_m[i]
-            gain_i = self.brakes.gain(i)                                   # N of brake force per Pa
-            pedal = gain_i * s.master_pressure
-            cap = gain_i * min(self.brakes.pmax, s.abs_cap[i])
-            room = max(min(reserve[i], cap) - pedal, 0.0)
-            allowed = (y * m > 0) and (is_front(i) if s.oversteer else not is_front(i))
-            forces.append(room if allowed else 0.0)
-            lo.append(min(y * forces[i], 0.0))
-            hi.append(max(y * forces[i], 0.0))
+            y, k = vm.wheel_y_m[i], self.brakes.gain(i)                  # m; N of brake force per Pa
+            pedal = k * s.base_pressure[i]
+            up = max(min(reserve[i], k * min(self.brakes.pmax, s.abs_cap[i])) - pedal, 0.0)
+            if y * m > 0:           # more force here helps: only where the axle rule allows it
+                room = up if (is_front(i) if s.oversteer else not is_front(i)) else 0.0
+            else:                   # less force here helps: at most what the driver's pedal gives it
+                room = pedal
+            lo.append(min(abs(y) * room * (1 if m > 0 else -1), 0.0))
+            hi.append(max(abs(y) * room * (1 if m > 0 else -1), 0.0))
             r.append(t.cost_front_brake if is_front(i) else t.cost_rear_brake)
         u = allocate(m, lo, hi, r, t.tracking_weight)
-        afs_target = u[0] / gain if gain > 0 else None
+        afs_target = u[0] / gain + s.split_steer if gain > 0 else (s.split_steer or None)
         demand = [u[1 + i] / vm.wheel_y_m[i] / self.brakes.gain(i) for i in range(4)]
-        return Demand(afs_target, demand, sum(u[1:]), afs_target is not None, any(p > 0.0 for p in demand),
+        return Demand(afs_target, demand, sum(u[1:]), afs_target is not None, any(p != 0.0 for p in demand),
                       afs_authority=s.authority, moment_total=m, moment_afs=u[0], front_slip_est=s.front_slip)

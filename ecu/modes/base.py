@@ -33,6 +33,8 @@ class Situation:
     yaw_accel: float = 0.0       # rad/s^2
     master_pressure: float = 0.0  # the driver's, Pa
     abs_cap: tuple = (float("inf"),) * 4     # what ABS lets each wheel have, Pa
+    base_pressure: tuple = (0.0,) * 4        # the driver's pressure as ABS lets it through, per wheel, Pa
+    split_steer: float = 0.0     # the AFS feed-forward against a split-friction brake moment (ecu.split), rad
 
 
 @dataclass
@@ -54,6 +56,7 @@ class Mode:
     The lower-layer controllers (AFS, brakes) are shared with the core, which runs them after the mode."""
     name: ClassVar[str]
     actuates: ClassVar[bool] = True      # commands actuators (and so has ABS under its brakes)
+    steers: ClassVar[bool] = True        # commands the AFS (and so compensates a split-friction moment)
 
     def __init__(self, tuning, vm: VehicleModel, afs: AfsController, brakes: BrakeAllocator):
         self.tuning, self.vm, self.afs, self.brakes = tuning, vm, afs, brakes

@@ -44,14 +44,14 @@ class Integrated(Mode):
         t = self.tuning.integrated
         trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
         if not (self.act.update(trig, s.dt) and not s.slow):
-            return Demand(afs_authority=s.authority)
+            return Demand(s.split_steer or None, afs_authority=s.authority)
         vm = self.vm
         moment = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms,
                             s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate)
         a = s.authority
         gain = vm.lf_m * vm.cornering_stiffness_front_npr          # N m per rad of front steer at full authority
-        afs_target = moment / gain
-        delivered = self.afs.preview(afs_target, s.dt)
+        afs_target = moment / gain + s.split_steer                  # on the split-friction feed-forward
+        delivered = self.afs.preview(afs_target, s.dt) - s.split_steer
         afs_moment = a * gain * delivered
         if afs_moment * moment < 0.0:                               # still on the other side: the brakes wait
             return Demand(afs_target, afs_on=True, afs_authority=a, moment_total=moment, moment_afs=afs_moment,
@@ -59,10 +59,10 @@ class Integrated(Mode):
         rest = moment - afs_moment
         if rest * moment < 0.0:                                     # the AFS gives more than asked (rate limit)
             rest = 0.0
-        demand = self.brakes.demand(rest, s.oversteer)
+        demand = self.brakes.demand(rest, s.oversteer, s.base_pressure, s.abs_cap)
         # what the brakes cannot deliver (pressure limit, or what ABS allows the wheel) goes back to the AFS
-        excess = rest - self.brakes.capacity(rest, s.oversteer, s.abs_cap)
+        excess = rest - self.brakes.capacity(rest, s.oversteer, s.base_pressure, s.abs_cap)
         if excess * rest > 0.0 and a > 0.0:
             afs_target += excess / (gain * max(a, t.authority_floor))
-        return Demand(afs_target, demand, rest, True, any(p > 0.0 for p in demand), afs_authority=a,
+        return Demand(afs_target, demand, rest, True, any(p != 0.0 for p in demand), afs_authority=a,
                       moment_total=moment, moment_afs=afs_moment, front_slip_est=s.front_slip)

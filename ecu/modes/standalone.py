@@ -10,6 +10,7 @@ from .base import Demand, Mode, Situation
 class NoControl(Mode):
     name = "none"
     actuates = False
+    steers = False
 
     def step(self, s: Situation) -> Demand:
         return Demand()
@@ -31,6 +32,7 @@ class AfsAlone(Mode):
 
 class EspAlone(Mode):
     name = "esp"
+    steers = False
 
     def __init__(self, *args):
         super().__init__(*args)
@@ -64,7 +66,9 @@ def afs_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
     trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
     d.afs_on = act.update(trig, s.dt) and not s.slow
     if d.afs_on:
-        d.afs_target = mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate)
+        d.afs_target = mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate) + s.split_steer
+    elif s.split_steer != 0.0:
+        d.afs_target = s.split_steer
     return d
 
 
@@ -76,5 +80,5 @@ def esp_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
     if d.esp_on:
         d.moment = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error,
                               s.yaw_error_rate, s.beta, s.beta_rate)
-        d.esp_demand = mode.brakes.demand(d.moment, s.oversteer)
+        d.esp_demand = mode.brakes.demand(d.moment, s.oversteer, s.base_pressure, s.abs_cap)
     return d

@@ -1,7 +1,8 @@
 """ABS on a quarter car whose tyre follows Rill's characteristic (peak slip proportional to friction, sliding at
 80 % of the peak): under a panic pedal it stops shorter than the locked wheel and close to the ideal v^2/(2 mu g),
 never locks above its cut-off speed; and its rules: a light request or a slow car is left alone, the rear axle
-selects low, the grippier front wheel's lead on split friction grows at the build-up rate."""
+selects low, the grippier front wheel's lead on split friction grows at the build-up rate, and a difference the
+ESP asks for on purpose passes."""
 import math
 
 import pytest
@@ -33,7 +34,7 @@ def stop(mu, abs_on, v0=100 / 3.6, pedal_bar=150.0, dt=0.0005, ecu_dt=0.01):
         slip = (v - w * R) / v
         if k % every == 0:
             req = min(bar_to_pa(pedal_bar), bar_to_pa(1000.0) * k * dt)
-            target = ctl.update([req] * 4, (slip,) * 4, v, mu, ecu_dt)[0] if abs_on else req
+            target = ctl.update([req] * 4, (slip,) * 4, (v,) * 4, [p] * 4, v, mu, ecu_dt)[0] if abs_on else req
         p += max(-bar_to_pa(1000.0) * dt, min(bar_to_pa(1000.0) * dt, target - p))
         f = tyre(slip, mu, fz)
         torque = min(GAIN * p, f * R + J * w / dt)               # a locked wheel stays at zero
@@ -60,14 +61,16 @@ def test_abs_stops_shorter_than_the_locked_wheel_and_near_the_ideal(mu):
 
 def test_a_light_request_or_a_slow_car_is_left_alone():
     ctl = AbsController(T, PMAX)
-    assert ctl.update([bar_to_pa(1.0)] * 4, (0.9,) * 4, 20.0, 1.0, 0.01) == [bar_to_pa(1.0)] * 4
-    assert ctl.update([bar_to_pa(100.0)] * 4, (0.9,) * 4, 1.0, 1.0, 0.01) == [bar_to_pa(100.0)] * 4
-    assert ctl.update([bar_to_pa(100.0)] * 4, (0.02,) * 4, 20.0, 1.0, 0.01) == [bar_to_pa(100.0)] * 4
+    p = [bar_to_pa(100.0)] * 4
+    assert ctl.update([bar_to_pa(1.0)] * 4, (0.9,) * 4, (20.0,) * 4, p, 20.0, 1.0, 0.01) == [bar_to_pa(1.0)] * 4
+    assert ctl.update(p, (0.9,) * 4, (1.0,) * 4, p, 1.0, 1.0, 0.01) == p
+    assert ctl.update(p, (0.02,) * 4, (20.0,) * 4, p, 20.0, 1.0, 0.01) == p
 
 
-def test_the_rear_axle_selects_low():
+def test_the_rear_axle_selects_low_by_default():
     ctl = AbsController(T, PMAX)
-    out = ctl.update([bar_to_pa(100.0)] * 4, (0.0, 0.0, 0.5, 0.0), 20.0, 1.0, 0.01)
+    p = [bar_to_pa(100.0)] * 4
+    out = ctl.update(p, (0.0, 0.0, 0.5, 0.0), (20.0,) * 4, p, 20.0, 1.0, 0.01)
     assert out[RL] < bar_to_pa(100.0) and out[RR] == out[RL] and out[FL] == out[FR] == bar_to_pa(100.0)
 
 
@@ -75,7 +78,15 @@ def test_on_split_friction_the_grippier_front_wheel_leads_at_the_build_up_rate()
     ctl = AbsController(T, PMAX)
     req = [bar_to_pa(150.0)] * 4
     for n in range(1, 50):
-        out = ctl.update(req, (0.5, 0.02, 0.0, 0.0), 25.0, 1.0, 0.01)          # the left front on ice
+        out = ctl.update(req, (0.5, 0.02, 0.0, 0.0), (25.0,) * 4, req, 25.0, 1.0, 0.01)   # the left front on ice
         assert out[FR] - out[FL] <= bar_to_pa(T.yaw_build_barps) * 0.01 * (n - 1) + 1e-6
     assert out[FR] > out[FL] + bar_to_pa(50.0)                                # it does build
     assert ctl.target(0.2) == pytest.approx(max(T.min_target_slip, 0.2 * T.target_slip))
+
+
+def test_a_difference_the_esp_asks_for_passes_the_build_up_limit():
+    ctl = AbsController(T, PMAX)
+    req = [bar_to_pa(40.0), bar_to_pa(100.0), bar_to_pa(40.0), bar_to_pa(40.0)]
+    esp = (0.0, bar_to_pa(60.0), 0.0, 0.0)
+    out = ctl.update(req, (0.5, 0.02, 0.0, 0.0), (25.0,) * 4, req, 25.0, 1.0, 0.01, esp)
+    assert out[FR] == pytest.approx(out[FL] + bar_to_pa(60.0))
