@@ -105,7 +105,10 @@ class Allocation(Mode):
         for i in range(4):
             y, k = vm.wheel_y_m[i], self.brakes.gain(i)                  # m; N of brake force per Pa
             pedal = k * s.base_pressure[i]
-            up = max(min(reserve[i], k * min(self.brakes.pmax, s.abs_cap[i])) - pedal, 0.0)
+            # the friction circle bounds a rear wheel (its lateral grip holds the car); a front wheel braked under
+            # oversteer gives its lateral force up on purpose, and ABS keeps it from locking
+            limit = k * min(self.brakes.pmax, s.abs_cap[i])
+            up = max((limit if is_front(i) else min(reserve[i], limit)) - pedal, 0.0)
             if y * m > 0:           # more force here helps: only where the axle rule allows it
                 room = up if (is_front(i) if s.oversteer else not is_front(i)) else 0.0
             else:                   # less force here helps: at most what the driver's pedal gives it

@@ -14,7 +14,7 @@ def add_subparser(subparsers) -> None:
     c.add_argument("--mode", required=True, choices=[m for m in MODES if m != "none"])
     c.add_argument("--param", action="append", required=True, metavar="KEY=START[:LO:HI]",
                    help="an ECU tuning key (e.g. integrated.k_beta_nmprad=50000:1000:500000)")
-    c.add_argument("--rounds", type=int, default=3)
+    c.add_argument("--rounds", type=int, default=3, help="passes over the keys, each with a smaller step")
     c.add_argument("--step", type=float, default=1.5, help="first round's factor up and down")
     c.add_argument("--workers", type=int, help="processes to run on (default: every core)")
     c.add_argument("--out", required=True, help="directory for tune.json")
