@@ -19,6 +19,7 @@ from .modes.allocation import AllocationTuning
 from .modes.integrated import IntegratedTuning
 from .reference import Reference
 from .split import SplitTuning
+from .traction import TractionTuning
 
 HERE = Path(__file__).parent
 TUNING_DIR = HERE / "tuning"
@@ -37,6 +38,7 @@ class Tuning:
     abs: AbsTuning = AbsTuning()
     authority: AuthorityTuning = AuthorityTuning()
     split: SplitTuning = SplitTuning()
+    traction: TractionTuning = TractionTuning()
     plausibility: Plausibility = Plausibility()
     fault_fade_s: float = field(default=0.3, metadata=bounds(gt=0, doc="commands ramp to zero over this on a"
                                                                         " fault"))

@@ -27,6 +27,7 @@ from .modes import Situation, mode_class
 from .reference import desired_yaw_rate, sideslip_bound
 from .signals import Commands, CycleLog, Faults, Inputs, Outputs
 from .split import SplitMoment, equivalent_steer
+from .traction import TractionControl
 from .vehicle_model import VehicleModel
 from .wheels import WheelMotion, wheel_motion
 
@@ -42,6 +43,7 @@ class EcuCore:
         self.afs = AfsController(tuning.afs, vm)
         self.brakes = BrakeAllocator(tuning.esp, vm)
         self.abs = AbsController(tuning.abs, self.brakes.pmax) if cls.actuates else None
+        self.traction = TractionControl(tuning.traction) if cls.actuates else None
         self.mode = cls(tuning, vm, self.afs, self.brakes)
         self.yaw_error_prev = 0.0
         self.cycles = 0
@@ -87,6 +89,10 @@ class EcuCore:
             base_pressure=base, split_steer=feed_forward))
         afs_cmd = self.afs.update(d.afs_target, e_r, dt)
         esp = self.brakes.update(d.esp_demand, dt)
+        if self.traction:
+            spin = self.traction.update(motion.slip, motion.plane_speed, v,
+                                        inp.master_pressure > bar_to_pa(tu.abs.min_request_bar), dt)
+            esp = [max(p, q) if p >= 0.0 else p for p, q in zip(esp, spin)]
         commands = self.brake_commands(afs_cmd, esp, inp.master_pressure, caps, motion, wheel_pressure, v, mu)
         log = CycleLog(
             speed_est=v, beta_est=beta, beta_model=est.beta_model_rad, beta_rate_est=beta_rate, ref_yaw_rate=r_d,
@@ -123,6 +129,7 @@ class EcuCore:
         self.brakes.release()
         if self.abs:
             self.abs.reset()
+            self.traction.reset()
         self.estimator.restart()
         self.split.reset()
         self.cycles = 0
