@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from common.units import G
+from common.units import G, bar_to_pa
 from typedtoml import bounds
 
 from .signals import Inputs
@@ -32,6 +32,11 @@ class Estimation:
     braked_wheel_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="a wheel with more request is not"
                                                                            " used for the speed"))
     speed_accel_margin_mps2: float = field(default=2.0, metadata=bounds(gt=0))
+    braking_master_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="the driver brakes: more master"
+                                                                             " pressure than this, bar"))
+    speed_decel_margin_braking_mps2: float = field(default=0.2, metadata=bounds(
+        gt=0, doc="while the driver brakes every wheel may slip: the speed falls at most this much faster than the"
+                  " (pitch-corrected) accelerometer says, m/s^2"))
 
 
 @dataclass
@@ -67,17 +72,31 @@ class Estimator:
     def speed(self, inp: Inputs, dt: float, braked: tuple[bool, ...]) -> float:
         vm, s = self.vm, self.state
         at_cg = [w + inp.yaw_rate * y for w, y in zip(inp.wheel_speed, vm.wheel_y_m)]
-        free = [v for v, b in zip(at_cg, braked) if not b] or at_cg
-        top = sorted(free, reverse=True)[:2]
-        candidate = sum(top) / len(top)
+        free = sorted((v for v, b in zip(at_cg, braked) if not b), reverse=True) or sorted(at_cg, reverse=True)
+        driver_brakes = inp.master_pressure > bar_to_pa(self.cal.braking_master_bar)
+        if driver_brakes or any(braked) or len(free) < 3:
+            pick = free[:2]                     # braking slows every wheel: the least braked are the fastest
+        else:
+            # the middle ones: neither a spinning nor a slow wheel, and in a turn one loaded and one unloaded
+            # wheel (a loaded tyre rolls on a smaller radius than the sensor's nominal one, an unloaded on a
+            # larger: the two outer wheels alone read fast)
+            n = len(free)
+            pick = free[(n - 1) // 2:n // 2 + 1]
+        candidate = sum(pick) / len(pick)
         if not s.initialised:
             return candidate
+        ax = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2)
         margin = self.cal.speed_accel_margin_mps2 * dt
-        lo = s.speed_mps + (inp.long_accel * dt) - margin
-        hi = s.speed_mps + (inp.long_accel * dt) + margin
+        down = margin
+        if driver_brakes:
+            down = self.cal.speed_decel_margin_braking_mps2 * dt
+        lo = s.speed_mps + ax * dt - down
+        hi = s.speed_mps + ax * dt + margin
         return min(max(candidate, lo), hi)
 
-    def update(self, inp: Inputs, dt: float, brake_moment_nm: float, braked: tuple[bool, ...]) -> Estimate:
+    def update(self, inp: Inputs, dt: float, brake_moment_nm: float, braked: tuple[bool, ...],
+               friction: float | None = None) -> Estimate:
+        """One cycle. `friction`: the road friction estimate (ecu.friction), else the calibration's prior."""
         vm, cal, s = self.vm, self.cal, self.state
         v = self.speed(inp, dt, braked)
         r = inp.yaw_rate

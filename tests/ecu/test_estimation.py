@@ -3,6 +3,7 @@ driving, the linear single-track model's steady state (with and without a brake 
 kinematics, braked wheels and the accelerometer's bound on the speed."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -66,9 +67,33 @@ def test_straight_at_constant_speed_gives_the_wheel_speed_and_no_sideslip():
         assert e.speed_mps == 25.0 and e.beta_rad == 0.0 and e.beta_rate_radps == 0.0, k
 
 
-def test_speed_is_the_mean_of_the_fastest_two_wheels():
+def test_speed_is_the_mean_of_the_middle_two_wheels_unbraked():
+    """Nobody brakes: neither a spinning nor a slow wheel counts (in a turn the two outer, loaded wheels roll on a
+    smaller radius than the sensor's nominal one and read fast, so the fastest two would overstate the speed)."""
     est = Estimator(vehicle_model(), Estimation())
-    assert est.update(inputs(0, (25.0, 25.2, 24.6, 25.4)), DT, 0.0, NOT_BRAKED).speed_mps == pytest.approx(25.3)
+    assert est.update(inputs(0, (25.0, 25.2, 24.6, 25.4)), DT, 0.0, NOT_BRAKED).speed_mps == pytest.approx(25.1)
+
+
+def test_speed_is_the_mean_of_the_fastest_two_wheels_while_the_driver_brakes():
+    """Braking slows every wheel: the least braked, the fastest, are nearest the speed."""
+    est = Estimator(vehicle_model(), Estimation())
+    inp = dataclasses.replace(inputs(0, (25.0, 25.2, 24.6, 25.4)), master_pressure=20e5)
+    assert est.update(inp, DT, 0.0, NOT_BRAKED).speed_mps == pytest.approx(25.3)
+
+
+def test_locked_wheels_under_the_drivers_brake_pull_the_speed_down_only_as_the_accelerometer_says():
+    """While the driver brakes, the speed falls at most speed_decel_margin_braking_mps2 faster than the
+    pitch-corrected accelerometer says (every wheel may slip: none measures the speed)."""
+    cal = Estimation()
+    vm = vehicle_model()
+    est = Estimator(vm, cal)
+    est.update(inputs(0, (25.0,) * 4), DT, 0.0, NOT_BRAKED)
+    v, ax = 25.0, -8.0
+    for k in range(1, 40):
+        inp = dataclasses.replace(inputs(k, (0.0,) * 4, ax=ax), master_pressure=80e5)
+        got = est.update(inp, DT, 0.0, NOT_BRAKED).speed_mps
+        v += (ax / (1.0 + G * vm.pitch_gradient_radpmps2) - cal.speed_decel_margin_braking_mps2) * DT
+        assert got == pytest.approx(v, abs=1e-9), k
 
 
 @pytest.mark.parametrize("r", [0.3, -0.3])
@@ -80,14 +105,14 @@ def test_wheel_speeds_in_a_turn_are_taken_to_the_cg(r):
 
 
 def test_braked_wheels_are_left_out_of_the_speed():
-    """Three wheels braked and slow: only the free one counts (the fastest two of all four would read 21.5)."""
+    """Three wheels braked and slow: only the free one counts (the middle two of all four would read 18.5)."""
     est = Estimator(vehicle_model(), Estimation())
     wheels, braked = (18.0, 19.0, 17.0, 24.0), (True, True, True, False)
     assert est.update(inputs(0, wheels), DT, 0.0, braked).speed_mps == 24.0
     for k in range(1, 20):
         assert est.update(inputs(k, wheels), DT, 0.0, braked).speed_mps == 24.0
     other = Estimator(vehicle_model(), Estimation())
-    assert other.update(inputs(0, wheels), DT, 0.0, NOT_BRAKED).speed_mps == 21.5
+    assert other.update(inputs(0, wheels), DT, 0.0, NOT_BRAKED).speed_mps == 18.5
 
 
 @pytest.mark.parametrize("ax", [0.0, 1.0, -3.0])
