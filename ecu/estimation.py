@@ -1,13 +1,18 @@
 """Signal conditioning and estimation: vehicle speed from the wheel speeds and sideslip from yaw rate, lateral
 acceleration and the single-track model. The ECU never sees the true sideslip.
 
-Speed: the mean of the fastest two wheels not being braked by the ESP, each corrected to the CG for the yaw rate,
-then bounded by what the longitudinal accelerometer allows since the last cycle (so one braked or spinning wheel
-cannot pull it).
+Speed: each wheel's reading corrected for its loaded rolling radius (its load from the accelerations) and taken to
+the CG for the yaw rate; of the wheels the ESP does not brake, the mean of the fastest two while anything brakes
+(the least braked) and of the slowest two otherwise (a driven or unloaded wheel spins); then bounded by what the
+pitch-corrected longitudinal accelerometer allows since the last cycle (so one braked or spinning wheel cannot pull
+it), more tightly while the driver brakes (every wheel may slip).
 Sideslip: a complementary filter. Its fast path integrates the kinematics, beta' = a_y/v - r - (v'/v) beta; its
-slow path is the rear-axle estimate of the linear single-track model, beta = l_r r/v - F_yr/C_r with
-F_yr = (l_f m a_y - I_z r' + M_brake)/L, which holds whatever the front axle does (saturated, AFS-steered) as
-long as the rear tyres are linear; the pull towards it fades as the rear slip angle leaves the linear range.
+slow path is the rear-axle estimate of the single-track model, beta = l_r r/v - alpha_r(F_yr) with
+F_yr = (l_f m a_y - I_z r' + M_brake)/L, which holds whatever the front axle does (saturated, AFS-steered): the
+rear axle's kinematic slip angle for that force comes from its nonlinear characteristic (ecu.tyres: load transfer,
+compliance and roll steer) at the road friction the friction estimator gives (else the prior), with the rear's
+load under braking. The pull towards it fades as the rear axle approaches its limit (its utilisation at that
+friction), where a small force error is a large slip error, and as its kinematic slip leaves the linear range.
 The lateral accelerometer reads a_y + g sin(roll); the roll is taken from the calibrated roll gradient.
 """
 from __future__ import annotations
@@ -19,6 +24,7 @@ from common.units import G, bar_to_pa
 from typedtoml import bounds
 
 from .signals import Inputs
+from .tyres import LateralAxle
 from .vehicle_model import VehicleModel
 
 
@@ -32,6 +38,13 @@ class Estimation:
     braked_wheel_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="a wheel with more request is not"
                                                                            " used for the speed"))
     speed_accel_margin_mps2: float = field(default=2.0, metadata=bounds(gt=0))
+    friction_prior: float = field(default=1.0, metadata=bounds(gt=0, le=1.5, doc="road friction for the rear"
+                                                                             " axle's model when none is given"))
+    trust_utilisation_start: float = field(default=0.6, metadata=bounds(gt=0, le=1, doc="the rear axle's"
+                                                                                   " utilisation where the pull"
+                                                                                   " towards the model starts"
+                                                                                   " to fade"))
+    trust_utilisation_end: float = field(default=0.95, metadata=bounds(gt=0, le=1.5, doc="... and is gone"))
     braking_master_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="the driver brakes: more master"
                                                                              " pressure than this, bar"))
     speed_decel_margin_braking_mps2: float = field(default=0.2, metadata=bounds(
@@ -64,6 +77,7 @@ class Estimator:
     def __init__(self, vm: VehicleModel, cal: Estimation):
         self.vm, self.cal = vm, cal
         self.state = EstimatorState()
+        self.rear = LateralAxle.of(vm, "rear")
 
     def restart(self) -> None:
         """Start again from the next inputs (after a fault): the speed is taken as measured, not filtered."""
@@ -71,21 +85,24 @@ class Estimator:
 
     def speed(self, inp: Inputs, dt: float, braked: tuple[bool, ...]) -> float:
         vm, s = self.vm, self.state
-        at_cg = [w + inp.yaw_rate * y for w, y in zip(inp.wheel_speed, vm.wheel_y_m)]
+        ax = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2)
+        ay = inp.lat_accel / (1.0 + G * vm.roll_gradient_radpmps2)
+        # each wheel's speed over ground at the CG: its reading on its loaded rolling radius (a loaded tyre rolls
+        # on a smaller one than the sensor's nominal radius), corrected for the yaw rate
+        shrink = (vm.rolling_radius_per_load_front_mpn,) * 2 + (vm.rolling_radius_per_load_rear_mpn,) * 2
+        static = vm.static_wheel_load_n[0], vm.static_wheel_load_n[0], vm.static_wheel_load_n[1], \
+            vm.static_wheel_load_n[1]
+        at_cg = [w * (1.0 - k * (fz - f0) / vm.wheel_radius_m) + inp.yaw_rate * y
+                 for w, k, fz, f0, y in zip(inp.wheel_speed, shrink, vm.wheel_loads_n(ay, ax), static, vm.wheel_y_m)]
         free = sorted((v for v, b in zip(at_cg, braked) if not b), reverse=True) or sorted(at_cg, reverse=True)
         driver_brakes = inp.master_pressure > bar_to_pa(self.cal.braking_master_bar)
         if driver_brakes or any(braked) or len(free) < 3:
             pick = free[:2]                     # braking slows every wheel: the least braked are the fastest
         else:
-            # the middle ones: neither a spinning nor a slow wheel, and in a turn one loaded and one unloaded
-            # wheel (a loaded tyre rolls on a smaller radius than the sensor's nominal one, an unloaded on a
-            # larger: the two outer wheels alone read fast)
-            n = len(free)
-            pick = free[(n - 1) // 2:n // 2 + 1]
+            pick = free[-2:]                    # driving spins the driven (and the unloaded) wheels: the slowest
         candidate = sum(pick) / len(pick)
         if not s.initialised:
             return candidate
-        ax = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2)
         margin = self.cal.speed_accel_margin_mps2 * dt
         down = margin
         if driver_brakes:
@@ -108,11 +125,18 @@ class Estimator:
         ay_imu = inp.lat_accel - s.yaw_accel * vm.imu_x_m
         ay = ay_imu / (1.0 + G * vm.roll_gradient_radpmps2)
         vs = max(v, 1.0)
+        mu = cal.friction_prior if friction is None else friction
         fyr = (vm.lf_m * vm.mass_kg * ay - vm.yaw_inertia_kgm2 * s.yaw_accel + brake_moment_nm) / vm.wheelbase_m
-        beta_model = vm.lr_m * r / vs - fyr / vm.cornering_stiffness_rear_npr
+        ax = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2)
+        load_r = max(1.0 + vm.mass_kg * ax * vm.cg_height_m / (vm.wheelbase_m * 2 * vm.static_wheel_load_n[1]), 0.2)
+        alpha_r, u_r = self.rear.slip(fyr, ay, mu, load_r)
+        beta_model = vm.lr_m * r / vs - alpha_r
         rear_slip = -s.beta_rad + vm.lr_m * r / vs
-        lin = math.radians(cal.rear_linear_slip_deg)
-        trust = max(0.0, 1.0 - max(abs(rear_slip) - lin, 0.0) / lin)
+        lin = math.radians(cal.rear_linear_slip_deg) * mu
+        trust_slip = max(0.0, 1.0 - max(abs(rear_slip) - lin, 0.0) / lin)
+        span = cal.trust_utilisation_end - cal.trust_utilisation_start
+        trust_use = min(max((cal.trust_utilisation_end - u_r) / span, 0.0), 1.0)
+        trust = min(trust_slip, trust_use)
         v_dot = (v - s.speed_mps) / dt if s.initialised else 0.0
         kin = ay / vs - r - v_dot / vs * s.beta_rad
         beta_rate = kin + cal.sideslip_blend_per_s * trust * (beta_model - s.beta_rad)

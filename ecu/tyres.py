@@ -105,7 +105,7 @@ class LateralAxle:
     slip than the kinematics) and -1 for the rear (turned into the turn: more)."""
 
     # utilisation, dense at both ends (the initial slope, the peak)
-    U_GRID = tuple(math.sin(math.pi * k / 56) ** 2 for k in range(28)) + (0.999,)
+    U_GRID = (0.0, 1e-4, 1e-3) + tuple(math.sin(math.pi * k / 56) ** 2 for k in range(1, 28)) + (0.999,)
     W_GRID = tuple(k / 10 for k in range(10))                                      # load transfer / static load
 
     def __init__(self, curve_: TyreCurve, load_transfer_kg: float, compliance_radpn: float,
@@ -229,7 +229,7 @@ def _axle_table(tyre: TyreCurve, chi: float, c: float, sign: float) -> tuple[lis
         loads = (lo, 2.0 * fz0 - lo)
         params = [tyre.at(fz) for fz in loads]
         top = max(p[2] for p in params) * 2.0 + c * sum(p[1] for p in params)
-        alpha = np.linspace(0.0, top, 1201)
+        alpha = top * np.linspace(0.0, 1.0, 1601) ** 2          # fine at small slips, whatever the peak's
         total = np.zeros_like(alpha)
         for p in params:
             f = _curve_array(alpha, *p)

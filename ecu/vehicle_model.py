@@ -59,6 +59,9 @@ class VehicleModel:
     cg_height_m: float = field(default=0.55, metadata=bounds(gt=0, doc="for the load transfer under braking"))
     pitch_gradient_radpmps2: float = field(default=0.0, metadata=bounds(
         ge=0, doc="body pitch per m/s^2 of longitudinal acceleration (the accelerometer's gravity error)"))
+    rolling_radius_per_load_front_mpn: float = field(default=0.0, metadata=bounds(
+        ge=0, doc="a front tyre's rolling radius shrinks this much per N of load (its wheel speed reads fast)"))
+    rolling_radius_per_load_rear_mpn: float = field(default=0.0, metadata=bounds(ge=0, doc="the same, rear"))
     lat_load_transfer_front_kg: float = field(default=0.0, metadata=bounds(
         ge=0, doc="each front wheel's load change per m/s^2 of lateral acceleration, N/(m/s^2)"))
     lat_load_transfer_rear_kg: float = field(default=0.0, metadata=bounds(ge=0, doc="the same, rear"))
@@ -153,6 +156,14 @@ class VehicleModel:
             return c / (1.0 - self.compliance_steer_front_radpn * c / 2)
         c = self.cornering_stiffness_rear_npr
         return c / (1.0 + self.compliance_steer_rear_radpn * c / 2)
+
+    def wheel_loads_n(self, lat_accel: float, long_accel: float) -> tuple[float, float, float, float]:
+        """Each wheel's load (fl, fr, rl, rr) at these accelerations (m/s^2 at the CG; braking is negative):
+        static, plus the longitudinal transfer m a_x h / L between the axles and each axle's lateral one."""
+        f0, r0 = self.static_wheel_load_n
+        shift = -self.mass_kg * long_accel * self.cg_height_m / (2 * self.wheelbase_m)
+        lf, lr = self.lat_load_transfer_front_kg * lat_accel, self.lat_load_transfer_rear_kg * lat_accel
+        return (f0 + shift - lf, f0 + shift + lf, r0 - shift - lr, r0 - shift + lr)
 
     @cached_property
     def wheel_y_m(self) -> tuple[float, float, float, float]:

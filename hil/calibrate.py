@@ -25,6 +25,8 @@ def vehicle_model_dict(veh: Vehicle) -> dict:
         "afs_max_deg": s.steering.afs_max_deg, "afs_rate_dps": s.steering.afs_rate_dps,
         "roll_gradient_radpmps2": d.roll_gradient_radpmps2, "imu_x_m": s.sensors.imu_position_m[0],
         "cg_height_m": s.body.cg_height_m, "pitch_gradient_radpmps2": pitch_gradient(veh, d),
+        "rolling_radius_per_load_front_mpn": 1.0 / (3.0 * veh.front_tyre.vertical_stiffness_npm),
+        "rolling_radius_per_load_rear_mpn": 1.0 / (3.0 * veh.rear_tyre.vertical_stiffness_npm),
         "lat_load_transfer_front_kg": lat_load_transfer(veh, d)[0],
         "lat_load_transfer_rear_kg": lat_load_transfer(veh, d)[1],
         "compliance_steer_front_radpn": s.front.compliance_steer_radpn,
@@ -32,6 +34,10 @@ def vehicle_model_dict(veh: Vehicle) -> dict:
         "roll_steer_front_radpmps2": s.front.roll_steer * d.suspension_roll_front_radpmps2,
         "roll_steer_rear_radpmps2": s.rear.roll_steer * d.suspension_roll_rear_radpmps2,
     } | tyre_data(veh, d)
+
+
+# Rill's dynamic rolling radius r_D = (2 r_0 + r_S) / 3 with the static radius r_S = r_0 - F_z / c_z: it shrinks by
+# 1 / (3 c_z) per N of load (the plant's tyres, plant_sim.model).
 
 
 def pitch_gradient(veh: Vehicle, d: Derived) -> float:

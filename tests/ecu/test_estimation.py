@@ -22,13 +22,19 @@ DT = 0.01
 NOT_BRAKED = (False,) * 4
 
 
+# the linear single-track theory holds where the tyres are linear: these tyres peak far beyond the forces here (the
+# estimator's rear axle is then linear to 1e-9; its characteristic is a table, so agreement is to 1e-6 rad)
+LINEAR_TYRES = {f"tyre_lat_{axle}_{k}": v for axle in ("front", "rear")
+                for k, v in (("peak", 1e6), ("peak_slip", 2e5), ("sliding", 9e5), ("sliding_slip", 6e5))}
+
+
 def vehicle_model(roll_gradient: float = 0.0) -> VehicleModel:
     return VehicleModel(name="hand", mass_kg=M, yaw_inertia_kgm2=IZ, lf_m=LF, lr_m=LR,
                         cornering_stiffness_front_npr=CF, cornering_stiffness_rear_npr=CR,
                         understeer_gradient_s2pm=K_US, steering_ratio=16.0, track_front_m=TRACK_F,
                         track_rear_m=TRACK_R, wheel_radius_m=0.32, brake_gain_front_nmpbar=30.0,
                         brake_gain_rear_nmpbar=20.0, max_brake_pressure_bar=180.0, afs_max_deg=4.0,
-                        afs_rate_dps=30.0, roll_gradient_radpmps2=roll_gradient)
+                        afs_rate_dps=30.0, roll_gradient_radpmps2=roll_gradient, **LINEAR_TYRES)
 
 
 def wheel_speeds(v: float, r: float) -> tuple[float, float, float, float]:
@@ -67,11 +73,25 @@ def test_straight_at_constant_speed_gives_the_wheel_speed_and_no_sideslip():
         assert e.speed_mps == 25.0 and e.beta_rad == 0.0 and e.beta_rate_radps == 0.0, k
 
 
-def test_speed_is_the_mean_of_the_middle_two_wheels_unbraked():
-    """Nobody brakes: neither a spinning nor a slow wheel counts (in a turn the two outer, loaded wheels roll on a
-    smaller radius than the sensor's nominal one and read fast, so the fastest two would overstate the speed)."""
+def test_speed_is_the_mean_of_the_slowest_two_wheels_unbraked():
+    """Nobody brakes: driven wheels spin (faster than the ground), so the slowest two are nearest the speed."""
     est = Estimator(vehicle_model(), Estimation())
-    assert est.update(inputs(0, (25.0, 25.2, 24.6, 25.4)), DT, 0.0, NOT_BRAKED).speed_mps == pytest.approx(25.1)
+    assert est.update(inputs(0, (25.0, 25.2, 24.6, 25.4)), DT, 0.0, NOT_BRAKED).speed_mps == pytest.approx(24.8)
+
+
+def test_loaded_wheels_read_fast_by_their_smaller_rolling_radius():
+    """A wheel loaded by dF rolls on a radius smaller by k dF: at the true speed it spins faster, and the reading
+    (at the nominal radius) is corrected back; in a turn the outer wheels are the loaded ones."""
+    k, chi = 1.0 / (3 * 200e3), 300.0
+    vm = dataclasses.replace(vehicle_model(), rolling_radius_per_load_front_mpn=k,
+                             rolling_radius_per_load_rear_mpn=k, lat_load_transfer_front_kg=chi,
+                             lat_load_transfer_rear_kg=chi)
+    v, r = 20.0, 0.4
+    ay = v * r
+    wheels = [w / (1.0 - k * dfz / vm.wheel_radius_m)
+              for w, dfz in zip(wheel_speeds(v, r), (-chi * ay, chi * ay, -chi * ay, chi * ay))]
+    est = Estimator(vm, Estimation())
+    assert est.update(inputs(0, wheels, r, ay), DT, 0.0, NOT_BRAKED).speed_mps == pytest.approx(v, rel=1e-6)
 
 
 def test_speed_is_the_mean_of_the_fastest_two_wheels_while_the_driver_brakes():
@@ -105,14 +125,14 @@ def test_wheel_speeds_in_a_turn_are_taken_to_the_cg(r):
 
 
 def test_braked_wheels_are_left_out_of_the_speed():
-    """Three wheels braked and slow: only the free one counts (the middle two of all four would read 18.5)."""
+    """Three wheels braked and slow: only the free one counts (the slowest two of all four would read 17.5)."""
     est = Estimator(vehicle_model(), Estimation())
     wheels, braked = (18.0, 19.0, 17.0, 24.0), (True, True, True, False)
     assert est.update(inputs(0, wheels), DT, 0.0, braked).speed_mps == 24.0
     for k in range(1, 20):
         assert est.update(inputs(k, wheels), DT, 0.0, braked).speed_mps == 24.0
     other = Estimator(vehicle_model(), Estimation())
-    assert other.update(inputs(0, wheels), DT, 0.0, NOT_BRAKED).speed_mps == 18.5
+    assert other.update(inputs(0, wheels), DT, 0.0, NOT_BRAKED).speed_mps == 17.5
 
 
 @pytest.mark.parametrize("ax", [0.0, 1.0, -3.0])
@@ -161,7 +181,7 @@ def test_steady_cornering_converges_to_the_single_track_sideslip(v, delta):
     assert abs(beta_ss) > 1e-3                                             # a sideslip to find (either sign)
     e = run_steady(Estimator(vehicle_model(), Estimation()), v, r, ay_sensor=v * r)
     assert e.speed_mps == pytest.approx(v, abs=1e-12)
-    assert e.beta_model_rad == pytest.approx(beta_ss, abs=1e-12)           # the rear-axle estimate is exact here
+    assert e.beta_model_rad == pytest.approx(beta_ss, abs=1e-6)            # the rear-axle estimate is exact here
     assert e.beta_rad == pytest.approx(beta_ss, abs=1e-6)
     assert abs(e.beta_rate_radps) < 1e-6 and e.trust == 1.0
 
