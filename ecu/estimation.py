@@ -45,6 +45,13 @@ class Estimation:
                                                                                    " towards the model starts"
                                                                                    " to fade"))
     trust_utilisation_end: float = field(default=0.95, metadata=bounds(gt=0, le=1.5, doc="... and is gone"))
+    model_error_deg: float = field(default=0.2, metadata=bounds(gt=0, doc="the sideslip estimate's uncertainty"
+                                                                          " where the model holds, deg"))
+    speed_error_relative: float = field(default=0.02, metadata=bounds(ge=0, doc="the speed's relative error"
+                                                                               " (wheel slip, radii), for the"
+                                                                               " uncertainty's growth"))
+    accel_error_mps2: float = field(default=0.05, metadata=bounds(ge=0, doc="the lateral acceleration's error at"
+                                                                           " the CG, for the same"))
     braking_master_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="the driver brakes: more master"
                                                                              " pressure than this, bar"))
     speed_decel_margin_braking_mps2: float = field(default=0.2, metadata=bounds(
@@ -58,6 +65,7 @@ class EstimatorState:
     beta_rad: float = 0.0
     yaw_rate_prev: float = 0.0
     yaw_accel: float = 0.0
+    beta_error_rad: float = 0.0
     initialised: bool = False
 
 
@@ -71,6 +79,7 @@ class Estimate:
     lat_accel_mps2: float
     rear_slip_rad: float
     trust: float
+    beta_error_rad: float = 0.0     # the sideslip estimate's uncertainty: grows while it integrates the kinematics
 
 
 class Estimator:
@@ -140,9 +149,15 @@ class Estimator:
         v_dot = (v - s.speed_mps) / dt if s.initialised else 0.0
         kin = ay / vs - r - v_dot / vs * s.beta_rad
         beta_rate = kin + cal.sideslip_blend_per_s * trust * (beta_model - s.beta_rad)
+        # its uncertainty: the kinematics drift with the speed's and the acceleration's errors, the model's pull
+        # bounds it
+        floor = math.radians(cal.model_error_deg)
+        drift = (cal.speed_error_relative * abs(ay) + cal.accel_error_mps2) / vs
+        pull = cal.sideslip_blend_per_s * trust
+        s.beta_error_rad = max(s.beta_error_rad + dt * (drift - pull * (s.beta_error_rad - floor)), floor)
         if v < 2.0:
-            s.beta_rad, beta_rate = 0.0, 0.0
+            s.beta_rad, beta_rate, s.beta_error_rad = 0.0, 0.0, floor
         else:
             s.beta_rad = s.beta_rad + dt * beta_rate
         s.speed_mps, s.yaw_rate_prev, s.initialised = v, r, True
-        return Estimate(v, s.beta_rad, beta_rate, beta_model, s.yaw_accel, ay, rear_slip, trust)
+        return Estimate(v, s.beta_rad, beta_rate, beta_model, s.yaw_accel, ay, rear_slip, trust, s.beta_error_rad)
