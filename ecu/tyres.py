@@ -180,6 +180,14 @@ class LateralAxle:
         a0, a1 = self._table[k][-1], self._table[k + 1][-1]
         return mu * (a0 + (a1 - a0) * w) + self.sign * self.e * lat_accel
 
+    def at(self, lat_accel: float, load: float = 1.0) -> "AxleAt":
+        """The axle at one lateral acceleration and load, for many frictions (its table row interpolated once)."""
+        w, k = self._w_index(lat_accel, load)
+        row0, row1 = self._table[k], self._table[k + 1]
+        row = [a + (b - a) * w for a, b in zip(row0, row1)]
+        cap = load * (self._cap[k] + (self._cap[k + 1] - self._cap[k]) * w)
+        return AxleAt(row, cap, self.sign * self.e * lat_accel, self.sign * self.c * (1.0 - 1.0 / load) / 2)
+
     def force(self, alpha: float, lat_accel: float, mu: float, load: float = 1.0) -> float:
         """The inverse: the lateral force (N) at kinematic slip angle alpha, up to the capacity (the slip beyond
         the peak is not resolved: the capacity is returned). The extra compliance of a loaded axle is left out."""
@@ -199,6 +207,34 @@ class LateralAxle:
         cap = mu * load * (self._cap[k] + (self._cap[k + 1] - self._cap[k]) * w)
         f = u * cap
         return f if a >= 0.0 else -f
+
+
+class AxleAt:
+    """`LateralAxle.slip_sensitivity` and `peak_slip` at one lateral acceleration and load (LateralAxle.at)."""
+    __slots__ = ("row", "cap", "steer", "comp")
+    grid = LateralAxle.U_GRID
+    last = len(LateralAxle.U_GRID) - 2
+
+    def __init__(self, row: list, cap: float, steer: float, comp: float):
+        self.row, self.cap, self.steer, self.comp = row, cap, steer, comp
+
+    def slip(self, force: float, mu: float) -> tuple[float, float, float]:
+        """(kinematic slip angle, utilisation, F dalpha/dF) for `force` at friction mu."""
+        grid, row = self.grid, self.row
+        u = abs(force) / (mu * self.cap)
+        if u >= grid[-1]:
+            j, t = self.last, 1.0
+        else:
+            j = bisect_right(grid, u) - 1
+            t = (u - grid[j]) / (grid[j + 1] - grid[j])
+        step = row[j + 1] - row[j]
+        alpha = mu * (row[j] + step * t)
+        if force < 0.0:
+            alpha = -alpha
+        return alpha + self.comp * force + self.steer, u, mu * (u if u < 1.0 else 1.0) * step / (grid[j + 1] - grid[j])
+
+    def peak(self, mu: float) -> float:
+        return mu * self.row[-1] + self.steer
 
 
 def _curve_array(s: np.ndarray, df0: float, fm: float, sm: float, fs: float, ss: float) -> np.ndarray:
