@@ -15,6 +15,7 @@ from .authority import AuthorityTuning
 from .conditioning import Plausibility
 from .esp import EspTuning
 from .estimation import Estimation
+from .friction import FrictionTuning
 from .modes.allocation import AllocationTuning
 from .modes.integrated import IntegratedTuning
 from .reference import Reference
@@ -38,6 +39,7 @@ class Tuning:
     abs: AbsTuning = AbsTuning()
     authority: AuthorityTuning = AuthorityTuning()
     split: SplitTuning = SplitTuning()
+    friction: FrictionTuning = FrictionTuning()
     traction: TractionTuning = TractionTuning()
     plausibility: Plausibility = Plausibility()
     fault_fade_s: float = field(default=0.3, metadata=bounds(gt=0, doc="commands ramp to zero over this on a"

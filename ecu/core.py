@@ -22,6 +22,7 @@ from .calibration import Tuning
 from .conditioning import check_inputs
 from .esp import BrakeAllocator
 from .estimation import Estimator
+from .friction import FrictionEstimator, FrictionInputs
 from .hydraulics import WheelPressures
 from .modes import Situation, mode_class
 from .reference import desired_yaw_rate, sideslip_bound
@@ -40,6 +41,8 @@ class EcuCore:
         self.mode_name, self.vm, self.tuning = mode, vm, tuning
         self.dt = tuning.period_s
         self.estimator = Estimator(vm, tuning.estimation)
+        self.friction = FrictionEstimator(vm, tuning.friction)
+        self.mu = tuning.friction.prior
         self.afs = AfsController(tuning.afs, vm)
         self.brakes = BrakeAllocator(tuning.esp, vm)
         self.abs = AbsController(tuning.abs, self.brakes.pmax) if cls.actuates else None
@@ -58,12 +61,16 @@ class EcuCore:
             return self._fault(inp, faults)
         wheel_pressure = self.hydraulics.update(dt)
         braked = tuple(p > bar_to_pa(tu.estimation.braked_wheel_bar) for p in wheel_pressure)
-        est = self.estimator.update(inp, dt, self.brakes.moment_of(wheel_pressure), braked)
-        v = est.speed_mps
-        mu = tu.reference.friction
+        brake_moment = self.brakes.moment_of(wheel_pressure)
         delta_driver = vm.road_wheel(inp.handwheel)
+        est = self.estimator.update(inp, dt, brake_moment, braked, self.mu, delta_driver + self.afs.command)
+        v = est.speed_mps
         beta, beta_rate = est.beta_rad, est.beta_rate_radps
         motion = wheel_motion(vm, v, beta, inp.yaw_rate, delta_driver + self.afs.command, inp.wheel_speed)
+        fe = self.friction.update(FrictionInputs(
+            dt, v, inp.yaw_rate, est.lat_accel_mps2, inp.long_accel, delta_driver + self.afs.command, beta,
+            motion.slip, any(braked), est.yaw_accel_radps2, est.beta_error_rad, brake_moment))
+        mu = self.mu = fe.mu
         caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap)) if self.abs else \
             (math.inf,) * 4
         base = tuple(min(inp.master_pressure, c) for c in caps)      # the driver's pressure as ABS lets it through
@@ -102,7 +109,7 @@ class EcuCore:
             yaw_moment=d.moment, oversteer=oversteer, understeer=understeer, afs_active=d.afs_on,
             esp_active=d.esp_on, afs_authority=d.afs_authority, moment_total=d.moment_total,
             moment_afs=d.moment_afs, front_slip_est=alpha_f, slip_est_0=motion.slip[0], slip_est_1=motion.slip[1],
-            slip_est_2=motion.slip[2], slip_est_3=motion.slip[3], mu_est=mu,
+            slip_est_2=motion.slip[2], slip_est_3=motion.slip[3], mu_est=mu, mu_confidence=fe.confidence,
             abs_active=float(any(self.abs.active)) if self.abs else 0.0)
         return Outputs(commands, faults, False, inp.sensor_counter, log)
 
@@ -132,6 +139,8 @@ class EcuCore:
             self.traction.reset()
         self.estimator.restart()
         self.split.reset()
+        self.friction.reset()
+        self.mu = self.tuning.friction.prior
         self.cycles = 0
         self.hydraulics.command([inp.master_pressure if math.isfinite(inp.master_pressure) else 0.0] * 4)
         return Outputs(Commands(angle, (0.0,) * 4, (0.0,) * 4), faults, True, inp.sensor_counter, CycleLog(fault=1.0))

@@ -92,17 +92,24 @@ class Estimator:
         """Start again from the next inputs (after a fault): the speed is taken as measured, not filtered."""
         self.state.initialised = False
 
-    def speed(self, inp: Inputs, dt: float, braked: tuple[bool, ...]) -> float:
+    def speed(self, inp: Inputs, dt: float, braked: tuple[bool, ...], road_wheel: float = 0.0) -> float:
         vm, s = self.vm, self.state
         ax = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2)
         ay = inp.lat_accel / (1.0 + G * vm.roll_gradient_radpmps2)
         # each wheel's speed over ground at the CG: its reading on its loaded rolling radius (a loaded tyre rolls
-        # on a smaller one than the sensor's nominal radius), corrected for the yaw rate
+        # on a smaller one than the sensor's nominal radius) is its velocity in its own plane,
+        # (v cos beta - r y) cos delta + (v sin beta + r x) sin delta, solved for v (at full lock a front wheel
+        # reads cos 35 deg = 0.82 of it)
         shrink = (vm.rolling_radius_per_load_front_mpn,) * 2 + (vm.rolling_radius_per_load_rear_mpn,) * 2
         static = vm.static_wheel_load_n[0], vm.static_wheel_load_n[0], vm.static_wheel_load_n[1], \
             vm.static_wheel_load_n[1]
-        at_cg = [w * (1.0 - k * (fz - f0) / vm.wheel_radius_m) + inp.yaw_rate * y
-                 for w, k, fz, f0, y in zip(inp.wheel_speed, shrink, vm.wheel_loads_n(ay, ax), static, vm.wheel_y_m)]
+        r, beta = inp.yaw_rate, s.beta_rad
+        at_cg = []
+        for i, (w, k, fz, f0, y) in enumerate(zip(inp.wheel_speed, shrink, vm.wheel_loads_n(ay, ax), static,
+                                                    vm.wheel_y_m)):
+            d, x = (road_wheel, vm.lf_m) if i < 2 else (0.0, -vm.lr_m)
+            plane = w * (1.0 - k * (fz - f0) / vm.wheel_radius_m)
+            at_cg.append((plane + r * y * math.cos(d) - r * x * math.sin(d)) / max(math.cos(beta - d), 0.5))
         free = sorted((v for v, b in zip(at_cg, braked) if not b), reverse=True) or sorted(at_cg, reverse=True)
         driver_brakes = inp.master_pressure > bar_to_pa(self.cal.braking_master_bar)
         if driver_brakes or any(braked) or len(free) < 3:
@@ -121,10 +128,11 @@ class Estimator:
         return min(max(candidate, lo), hi)
 
     def update(self, inp: Inputs, dt: float, brake_moment_nm: float, braked: tuple[bool, ...],
-               friction: float | None = None) -> Estimate:
-        """One cycle. `friction`: the road friction estimate (ecu.friction), else the calibration's prior."""
+               friction: float | None = None, road_wheel: float = 0.0) -> Estimate:
+        """One cycle. `friction`: the road friction estimate (ecu.friction), else the calibration's prior;
+        `road_wheel`: the front wheels' steer (the driver's and the AFS's), rad."""
         vm, cal, s = self.vm, self.cal, self.state
-        v = self.speed(inp, dt, braked)
+        v = self.speed(inp, dt, braked, road_wheel)
         r = inp.yaw_rate
         if not s.initialised:
             s.yaw_rate_prev = r

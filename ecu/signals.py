@@ -100,6 +100,8 @@ class CycleLog:
     slip_est_2: float = value("-", "wheel slip estimate, rl", View(f"{EST}/wheel_slip/rl", "wheel slip, estimate rl"))
     slip_est_3: float = value("-", "wheel slip estimate, rr", View(f"{EST}/wheel_slip/rr", "wheel slip, estimate rr"))
     mu_est: float = value("-", "road friction, estimate", View(f"{EST}/friction", "friction, estimate"))
+    mu_confidence: float = value("-", "the friction estimate's confidence, 0..1",
+                                 View(f"{EST}/friction_confidence", "friction confidence"))
     abs_active: float = value("-", "ABS controls a wheel", View(f"{ACT}/abs", "ABS active", unit="0/1"))
     fault: float = value("-", "the cycle ran the fault path")
 

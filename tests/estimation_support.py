@@ -56,7 +56,7 @@ def record(scenario: str, vehicle: str, sets: dict | None = None, mode: str = "n
     rec = Recording(f"{scenario}/{vehicle}/{sets}", vm, tu.period_s)
     while not run.done:
         t = run.t
-        for fid, data in plant.sensor_frames(sensors.read(run.x, run.u, tu.period_s), t):
+        for fid, data in plant.sensor_frames(sensors.read(run.x, run.u, tu.period_s, t), t):
             ecu.feed(fid, data, t)
         inp = ecu.inputs(t)
         if hook is not None:

@@ -71,8 +71,11 @@ def inputs(k, yaw_rate, handwheel_deg, v=25.0, **kw):
     return Inputs(k * 0.01, speeds, yaw_rate, v * yaw_rate, 0.0, math.radians(handwheel_deg), 0.0, k % 16, **kw)
 
 
+DRY = {"friction.grid": [0.98, 1.0, 1.02]}     # the synthetic inputs are no road: the friction held at 1
+
+
 def run(vm, n, **kw):
-    core = EcuCore("allocation", vm, load_tuning())
+    core = EcuCore("allocation", vm, load_tuning(overrides=DRY))
     return [core.step(inputs(k, **kw)) for k in range(n)]
 
 
