@@ -214,8 +214,10 @@ def test_sideslip_follows_the_kinematics_when_the_model_does_not_pull():
     est = Estimator(vehicle_model(), Estimation(sideslip_blend_per_s=1e-12))
     r, v = 0.1, 20.0
     for k in range(1, 101):
-        e = est.update(inputs(k, wheel_speeds(v, r), r, 0.0), DT, 0.0, NOT_BRAKED)
-        assert e.beta_rad == pytest.approx(-r * k * DT, rel=1e-4), k
+        beta = -r * (k - 1) * DT                             # the wheels read v cos(beta) - r y in their planes
+        wheels = tuple(w - v + v * math.cos(beta) for w in wheel_speeds(v, r))
+        e = est.update(inputs(k, wheels, r, 0.0), DT, 0.0, NOT_BRAKED)
+        assert e.beta_rad == pytest.approx(-r * k * DT, rel=1e-6), k
     est = Estimator(vehicle_model(), Estimation(sideslip_blend_per_s=1e-12))
     for k in range(100):
         e = est.update(inputs(k, wheel_speeds(v, r), r, v * r), DT, 0.0, NOT_BRAKED)
