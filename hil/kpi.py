@@ -1,8 +1,9 @@
 """KPIs of a closed-loop run, from the plant's truth (not from what the ECU believes), and each standard's own
 metrics. The yaw-rate reference is eq. 15 with the friction bound of the road the car is on (the mean of the four
 wheels' true friction), evaluated on the true speed and the driver's handwheel, so it is the same for every mode
-and honest on any road; the ECU's own reference, with the friction it assumes, is in ecu.csv. Spin, moving and
-rollover are defined once (common.definitions)."""
+and honest on any road. Its bound factor is the project's yardstick (KPI_REFERENCE, the Reference defaults), not the
+ECU's tuning, so tuning the ECU's bound cannot move the measure; the ECU's own reference, with the friction and
+bound it assumes, is in ecu.csv. Spin, moving and rollover are defined once (common.definitions)."""
 from __future__ import annotations
 
 import math
@@ -27,6 +28,9 @@ STANDSTILL_MPS = 0.5                     # and ends when the car's speed falls b
 BRAKING_MAX_HEADING_DEG = 10.0           # the targets of a stop: heading change, lateral deviation from the lane,
 BRAKING_MAX_LATERAL_M = 1.0              # stopping distance as a multiple of the ideal one
 BRAKING_MAX_DISTANCE_RATIO = 1.3
+
+
+KPI_REFERENCE = Reference()              # the yaw-rate reference's bound of every KPI, whatever the ECU's tuning
 
 
 def road_friction(c: dict) -> np.ndarray:

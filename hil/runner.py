@@ -55,7 +55,7 @@ def report_for(setup: Setup, cols: dict, vm: VehicleModel, a_deg: float | None =
     """The KPIs of a run's truth columns; `vm` is the ECU's view of the vehicle (its reference model)."""
     sc, veh = setup.scenario, setup.vehicle
     amplitude = handwheel_amplitude(sc, veh, derive(veh))
-    rep = {**header(setup), "kpi": kpi.general(cols, vm, setup.tuning.reference, sc.steering.start_s)}
+    rep = {**header(setup), "kpi": kpi.general(cols, vm, kpi.KPI_REFERENCE, sc.steering.start_s)}
     rep.update(standards.metrics(cols, sc, veh, amplitude, a_deg))
     rep["rollover"] = kpi.rollover(cols)
     if rep["rollover"]["rolled_over"]:

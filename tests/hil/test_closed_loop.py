@@ -98,3 +98,13 @@ def test_compare_cli_writes_table(tmp_path):
     data = json.loads((out / "compare.json").read_text())
     assert [d["mode"] for d in data] == ["none", "integrated"]
     assert data[1]["kpi"]["yaw_rate_rms_error_dps"] < data[0]["kpi"]["yaw_rate_rms_error_dps"]
+
+
+def test_the_kpis_yardstick_is_not_the_ecus_tuning():
+    """Mode none leaves the car alone, so an ECU bound factor must not change its yaw-rate error: the KPIs'
+    reference is the project's (hil.kpi.KPI_REFERENCE), not the one the ECU is tuned with."""
+    sets = {"steering.amplitude_deg": 180.0}
+    a = run_one(resolve("fmvss126_swd", "sedan", "none", sets=sets)).report["kpi"]
+    b = run_one(resolve("fmvss126_swd", "sedan", "none",
+                        sets={**sets, "ecu.reference.yaw_bound_factor": 0.5})).report["kpi"]
+    assert a["yaw_rate_rms_error_dps"] == b["yaw_rate_rms_error_dps"] > 0
