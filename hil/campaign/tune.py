@@ -70,7 +70,8 @@ def with_sets(case: Case, extra: dict) -> Case:
 
 
 def tune(spec_path: Path, mode: str, params: list[Param], out: Path, rounds: int = 3, step: float = 1.5,
-         workers: int | None = None, log=print) -> dict:
+         workers: int | None = None, log=print, fixed: dict | None = None) -> dict:
+    """`fixed`: ECU tuning keys held at their values in every run of the mode (not in no control's)."""
     spec = load_spec(spec_path)
     out.mkdir(parents=True, exist_ok=True)
     engine = make_engine("local", workers, None, warm)
@@ -91,7 +92,7 @@ def tune(spec_path: Path, mode: str, params: list[Param], out: Path, rounds: int
 
         def evaluate(values: dict) -> float:
             t0 = time.monotonic()
-            j, parts = objective(runs(mode, values), base)
+            j, parts = objective(runs(mode, {**(fixed or {}), **values}), base)
             history.append({"values": dict(values), "objective": j, **parts})
             (out / "tune.json").write_text(json.dumps({"mode": mode, "spec": str(spec_path), "cases": len(cases),
                                                        "history": history}, indent=1) + "\n")
@@ -115,5 +116,5 @@ def tune(spec_path: Path, mode: str, params: list[Param], out: Path, rounds: int
                         break
     finally:
         engine.close()
-    log(f"[tune] best J {best_j:.4f}: " + " ".join(f"--set ecu.{k}={v:.6g}" for k, v in best.items()))
+    log(f"[tune] best J {best_j:.4f}: " + " ".join(f"--set ecu.{k}={v:.6g}" for k, v in {**(fixed or {}), **best}.items()))
     return {"best": best, "objective": best_j, "history": history}

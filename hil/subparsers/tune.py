@@ -14,6 +14,8 @@ def add_subparser(subparsers) -> None:
     c.add_argument("--mode", required=True, choices=[m for m in MODES if m != "none"])
     c.add_argument("--param", action="append", required=True, metavar="KEY=START[:LO:HI]",
                    help="an ECU tuning key (e.g. integrated.k_beta_nmprad=50000:1000:500000)")
+    c.add_argument("--set", action="append", metavar="ecu.KEY=VALUE",
+                   help="an ECU tuning key held fixed at this value during the search (e.g. a stage tuned before)")
     c.add_argument("--rounds", type=int, default=3, help="passes over the keys, each with a smaller step")
     c.add_argument("--step", type=float, default=1.5, help="first round's factor up and down")
     c.add_argument("--workers", type=int, help="processes to run on (default: every core)")
@@ -22,6 +24,10 @@ def add_subparser(subparsers) -> None:
 
 
 def tune_command(a) -> int:
+    from typedtoml import parse_sets, split_sets
+
     from ..campaign.tune import parse_param, tune
-    tune(Path(a.spec), a.mode, [parse_param(p) for p in a.param], Path(a.out), a.rounds, a.step, a.workers)
+    fixed = split_sets(parse_sets(a.set), only=("ecu",)).ecu
+    tune(Path(a.spec), a.mode, [parse_param(p) for p in a.param], Path(a.out), a.rounds, a.step, a.workers,
+         fixed=fixed)
     return 0
