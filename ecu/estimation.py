@@ -38,6 +38,8 @@ class Estimation:
     braked_wheel_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="a wheel with more request is not"
                                                                            " used for the speed"))
     speed_accel_margin_mps2: float = field(default=2.0, metadata=bounds(gt=0))
+    stopped_decel_mps2: float = field(default=1.0, metadata=bounds(ge=0, doc="... as long as it decelerates"
+                                                                          " more than this, m/s^2"))
     friction_prior: float = field(default=1.0, metadata=bounds(gt=0, le=1.5, doc="road friction for the rear"
                                                                              " axle's model when none is given"))
     trust_utilisation_start: float = field(default=0.6, metadata=bounds(gt=0, le=1, doc="the rear axle's"
@@ -114,7 +116,8 @@ class Estimator:
             return candidate
         margin = self.cal.speed_accel_margin_mps2 * dt
         down = margin
-        if driver_brakes:
+        if driver_brakes and ax < -self.cal.stopped_decel_mps2:
+            # (a braked car that no longer decelerates has stopped: then the wheels tell)
             down = self.cal.speed_decel_margin_braking_mps2 * dt
         lo = s.speed_mps + ax * dt - down
         hi = s.speed_mps + ax * dt + margin

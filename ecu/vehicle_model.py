@@ -59,6 +59,8 @@ class VehicleModel:
     cg_height_m: float = field(default=0.55, metadata=bounds(gt=0, doc="for the load transfer under braking"))
     pitch_gradient_radpmps2: float = field(default=0.0, metadata=bounds(
         ge=0, doc="body pitch per m/s^2 of longitudinal acceleration (the accelerometer's gravity error)"))
+    drive_front_share: float = field(default=0.5, metadata=bounds(
+        ge=0, le=1, doc="share of the drive torque at the front axle (1: front-drive, its rear wheels roll freely)"))
     rolling_radius_per_load_front_mpn: float = field(default=0.0, metadata=bounds(
         ge=0, doc="a front tyre's rolling radius shrinks this much per N of load (its wheel speed reads fast)"))
     rolling_radius_per_load_rear_mpn: float = field(default=0.0, metadata=bounds(ge=0, doc="the same, rear"))

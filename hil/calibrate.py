@@ -25,6 +25,7 @@ def vehicle_model_dict(veh: Vehicle) -> dict:
         "afs_max_deg": s.steering.afs_max_deg, "afs_rate_dps": s.steering.afs_rate_dps,
         "roll_gradient_radpmps2": d.roll_gradient_radpmps2, "imu_x_m": s.sensors.imu_position_m[0],
         "cg_height_m": s.body.cg_height_m, "pitch_gradient_radpmps2": pitch_gradient(veh, d),
+        "drive_front_share": s.powertrain.front_drive_fraction,
         "rolling_radius_per_load_front_mpn": 1.0 / (3.0 * veh.front_tyre.vertical_stiffness_npm),
         "rolling_radius_per_load_rear_mpn": 1.0 / (3.0 * veh.rear_tyre.vertical_stiffness_npm),
         "lat_load_transfer_front_kg": lat_load_transfer(veh, d)[0],

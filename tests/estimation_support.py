@@ -255,3 +255,21 @@ def lateral_demand(vehicle: str, speed_kmh: float, lat_accel: float) -> float:
     vm = vehicle_model(load_vehicle(vehicle))
     v = speed_kmh / 3.6
     return math.degrees(lat_accel * (vm.wheelbase_m + vm.understeer_gradient_s2pm * v * v) / (v * v))
+
+
+# --- plausibility ----------------------------------------------------------------------------------------------
+
+def monitor(rec: Recording, tuning=None, estimation=None) -> list:
+    """The plausibility monitor over a recording, fed as the core would (the Estimator's speed, the wheels the
+    brakes hold); the faults of each cycle."""
+    from common.units import bar_to_pa
+    from ecu.estimation import Estimation, Estimator
+    from ecu.plausibility import PlausibilityMonitor, PlausibilityTuning
+    est = Estimator(rec.vm, estimation or Estimation())
+    mon = PlausibilityMonitor(rec.vm, tuning or PlausibilityTuning())
+    out = []
+    for inp, p in zip(rec.inputs, rec.pressures):
+        braked = tuple(x > bar_to_pa(2.0) for x in p)
+        speed = est.update(inp, rec.dt, 0.0, braked).speed_mps if not inp.invalid else math.nan
+        out.append(mon.update(inp, speed, rec.dt, braked))
+    return out
