@@ -1,6 +1,6 @@
 """The ECU's tuning: gains, thresholds and limits of every part, one TOML file loaded into frozen dataclasses; a
 bad file names the file and the key. Each part declares its own section's dataclass next to its code
-(estimation, reference, afs, esp, the integrated mode, conditioning); this module assembles them.
+(estimation, reference, afs, esp, the modes, ABS, conditioning, plausibility ...); this module assembles them.
 """
 from __future__ import annotations
 
@@ -12,12 +12,13 @@ from typedtoml import bounds, load, resolve
 from .abs import AbsTuning
 from .afs import AfsTuning
 from .authority import AuthorityTuning
-from .conditioning import Plausibility
+from .conditioning import RangeLimits
 from .esp import EspTuning
 from .estimation import Estimation
 from .friction import FrictionTuning
 from .modes.allocation import AllocationTuning
 from .modes.integrated import IntegratedTuning
+from .plausibility import PlausibilityTuning
 from .reference import Reference
 from .split import SplitTuning
 from .traction import TractionTuning
@@ -41,7 +42,8 @@ class Tuning:
     split: SplitTuning = SplitTuning()
     friction: FrictionTuning = FrictionTuning()
     traction: TractionTuning = TractionTuning()
-    plausibility: Plausibility = Plausibility()
+    ranges: RangeLimits = RangeLimits()
+    plausibility: PlausibilityTuning = PlausibilityTuning()
     fault_fade_s: float = field(default=0.3, metadata=bounds(gt=0, doc="commands ramp to zero over this on a"
                                                                         " fault"))
 

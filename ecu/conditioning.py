@@ -1,5 +1,6 @@
-"""Range and plausibility checks on decoded sensor values: a NaN, an out-of-range value or an implausible spread
-between wheels makes the inputs invalid, and the ECU then commands nothing."""
+"""Range checks on decoded sensor values, each signal on its own: a NaN, an out-of-range value or an impossible
+spread between wheels makes the inputs invalid, and the ECU then commands nothing. The sensors against each other
+are ecu.plausibility's."""
 from __future__ import annotations
 
 import math
@@ -12,7 +13,7 @@ from .signals import Inputs
 
 
 @dataclass(frozen=True)
-class Plausibility:
+class RangeLimits:
     max_wheel_speed_kmh: float = 250.0
     max_yaw_rate_dps: float = 150.0
     max_accel_mps2: float = 25.0
@@ -21,7 +22,7 @@ class Plausibility:
         gt=0, doc="between wheels; a locked wheel is plausible"))
 
 
-def check_inputs(inp: Inputs, p: Plausibility) -> bool:
+def check_inputs(inp: Inputs, p: RangeLimits) -> bool:
     values = (*inp.wheel_speed, inp.yaw_rate, inp.lat_accel, inp.long_accel, inp.handwheel, inp.master_pressure)
     if not all(math.isfinite(v) for v in values):
         return False

@@ -4,6 +4,12 @@
     by the estimated friction, activation, coordination: the mode) -> lower layers (AFS angle, ESP pressures)
     -> ABS (the brakes' base layer, for the driver's pedal and the ESP alike) -> commands
 
+A sensor out of its range, or a frame missing, stops control while it lasts (every wheel follows the pedal, the
+AFS fades out, everything starts again once the inputs are good). A sensor that disagrees with the others
+(ecu.plausibility) latches until the ECU restarts: the estimates are restarted without it, and control is reduced
+to ABS while the wheel speeds, the longitudinal acceleration and the master pressure are good (the yaw rate, the
+lateral acceleration or the handwheel implausible), else passive; nothing brakes on a poisoned estimate.
+
 Modes (ecu.modes): `none` (estimation only, no actuator), `afs`, `esp`, `parallel` (both standalone controllers,
 exactly as they run alone, without coordination: the paper's non-integrated baseline), `integrated` (hierarchical:
 one yaw-moment demand split by the front axle's authority) and `allocation` (the same demand allocated each cycle
@@ -11,6 +17,7 @@ over the AFS and the four brakes, within each tyre's friction circle). Every mod
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from common.units import bar_to_pa, kmh_to_mps
@@ -24,7 +31,8 @@ from .esp import BrakeAllocator
 from .estimation import Estimator
 from .friction import FrictionEstimator, FrictionInputs
 from .hydraulics import WheelPressures
-from .modes import Situation, mode_class
+from .modes import Demand, Situation, mode_class
+from .plausibility import PlausibilityMonitor, abs_only, sensor_mask
 from .reference import desired_yaw_rate, sideslip_bound
 from .signals import Commands, CycleLog, Faults, Inputs, Outputs
 from .split import SplitMoment, equivalent_steer
@@ -52,18 +60,31 @@ class EcuCore:
         self.cycles = 0
         self.hydraulics = WheelPressures(vm)
         self.split = SplitMoment(tuning.split)
+        self.monitor = PlausibilityMonitor(vm, tuning.plausibility)
+        self.implausible: list[str] = []       # the sensors found implausible (latched)
 
     def step(self, inp: Inputs) -> Outputs:
         dt, vm, tu = self.dt, self.vm, self.tuning
         faults = Faults(timeout=inp.timeout, e2e=inp.e2e_error,
-                        range=not inp.timeout and not check_inputs(inp, tu.plausibility))
+                        range=not inp.timeout and not check_inputs(inp, tu.ranges))
         if faults.any:
             return self._fault(inp, faults)
         wheel_pressure = self.hydraulics.update(dt)
         braked = tuple(p > bar_to_pa(tu.estimation.braked_wheel_bar) for p in wheel_pressure)
         brake_moment = self.brakes.moment_of(wheel_pressure)
+        if self.implausible:
+            return self._degraded(inp, wheel_pressure, braked)
         delta_driver = vm.road_wheel(inp.handwheel)
         est = self.estimator.update(inp, dt, brake_moment, braked, self.mu, delta_driver + self.afs.command)
+        if self.monitor.update(inp, est.speed_mps, dt, braked).any:
+            self.implausible = self.monitor.faults.names()
+            self.estimator.restart()                    # every estimate may be poisoned: start them again
+            self.friction.reset()
+            self.mu = tu.friction.prior
+            self.split.reset()
+            self.mode.reset()
+            self.brakes.release()
+            return self._degraded(inp, wheel_pressure, braked)
         v = est.speed_mps
         beta, beta_rate = est.beta_rad, est.beta_rate_radps
         motion = wheel_motion(vm, v, beta, inp.yaw_rate, delta_driver + self.afs.command, inp.wheel_speed)
@@ -94,6 +115,8 @@ class EcuCore:
             authority=authority(alpha_f, mu, tu.authority), lat_accel=est.lat_accel_mps2, long_accel=inp.long_accel,
             yaw_accel=est.yaw_accel_radps2, master_pressure=inp.master_pressure, abs_cap=caps,
             base_pressure=base, split_steer=feed_forward))
+        if self.monitor.suspect:
+            d = Demand()                # the yaw rate is in doubt this cycle: no intervention on it
         afs_cmd = self.afs.update(d.afs_target, e_r, dt)
         esp = self.brakes.update(d.esp_demand, dt)
         if self.traction:
@@ -126,6 +149,41 @@ class EcuCore:
         ctl = tuple(1.0 if abs(p - master) > CONTROL_MARGIN_PA else 0.0 for p in target)
         self.hydraulics.command([p if c else master for p, c in zip(target, ctl)])
         return Commands(afs_cmd, tuple(p if c else 0.0 for p, c in zip(target, ctl)), ctl)
+
+    def _degraded(self, inp: Inputs, wheel_pressure: list[float], braked: tuple[bool, ...]) -> Outputs:
+        """A sensor is implausible: ABS alone on the driver's pedal, from estimates that leave the faulty sensors
+        out (ecu.plausibility.abs_only), else passive. The monitor goes on checking the other sensors."""
+        names, faults = self.implausible, Faults(plausibility=True)
+        if not self.abs or not abs_only(names):
+            out = self._fault(inp, faults)
+            out.log.implausible = float(sensor_mask(names))
+            return out
+        dt, vm = self.dt, self.vm
+        clean = self._without(inp, names)
+        delta = vm.road_wheel(clean.handwheel)
+        v = self.estimator.update(clean, dt, 0.0, braked, self.mu, delta).speed_mps
+        motion = wheel_motion(vm, v, 0.0, clean.yaw_rate, delta, inp.wheel_speed)
+        caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap))
+        angle = self.afs.fade_out(math.radians(vm.afs_max_deg) / self.tuning.fault_fade_s * dt)
+        self.brakes.release()
+        commands = self.brake_commands(angle, [0.0] * 4, inp.master_pressure, caps, motion, wheel_pressure, v,
+                                       self.mu)
+        self.monitor.update(inp, v, dt, braked)
+        self.implausible = self.monitor.faults.names()
+        log = CycleLog(speed_est=v, road_wheel_driver=delta, slip_est_0=motion.slip[0], slip_est_1=motion.slip[1],
+                       slip_est_2=motion.slip[2], slip_est_3=motion.slip[3], mu_est=self.mu,
+                       abs_active=float(any(self.abs.active)), implausible=float(sensor_mask(names)))
+        return Outputs(commands, faults, True, inp.sensor_counter, log)
+
+    def _without(self, inp: Inputs, names: list[str]) -> Inputs:
+        """The inputs with the faulty sensors replaced by what the good ones say (a_y/v for the yaw rate, v r for
+        the lateral acceleration, else zero; a straight handwheel)."""
+        v = max(self.estimator.state.speed_mps, 1.0)
+        yaw_ok, lat_ok = "yaw_rate" not in names, "lat_accel" not in names
+        return dataclasses.replace(
+            inp, yaw_rate=inp.yaw_rate if yaw_ok else (inp.lat_accel / v if lat_ok else 0.0),
+            lat_accel=inp.lat_accel if lat_ok else (inp.yaw_rate * v if yaw_ok else 0.0),
+            handwheel=inp.handwheel if "handwheel" not in names else 0.0)
 
     def _fault(self, inp: Inputs, faults: Faults) -> Outputs:
         """Bad inputs: no actuator command. The AFS ramps to zero, the brake requests are released (every wheel

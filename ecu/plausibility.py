@@ -129,6 +129,18 @@ class SensorFaults:
 
 
 SENSORS = ("yaw_rate", "lat_accel", "long_accel", "handwheel", "master_pressure")
+SENSOR_BITS = (*SENSORS, *(f"wheel_speed_{w}" for w in WHEELS))   # bit i of the logged `implausible` mask
+ABS_NEEDS_NOT = frozenset({"yaw_rate", "lat_accel", "handwheel"})  # without these ABS still works; the others: passive
+
+
+def sensor_mask(names: list[str]) -> int:
+    return sum(1 << SENSOR_BITS.index(n) for n in names)
+
+
+def abs_only(names: list[str]) -> bool:
+    """The degraded mode a set of faulty sensors leaves: ABS alone (True) while the wheel speeds, the longitudinal
+    acceleration and the master pressure are good; else passive (False): every wheel follows the pedal."""
+    return all(n in ABS_NEEDS_NOT for n in names)
 
 
 class Debounce:
@@ -169,6 +181,7 @@ class PlausibilityMonitor:
         self.since_driver = math.inf         # since the driver's brake / each wheel's brake was released, s
         self.since_wheel = [math.inf] * 4
         self.faults = SensorFaults()
+        self.suspect = False                 # this cycle, the yaw rate disagrees with both others (not yet confirmed)
 
     # --- helpers ------------------------------------------------------------------------------------------------
     def _lp(self, old: float | None, new: float, dt: float, tau: float) -> float:
@@ -224,6 +237,7 @@ class PlausibilityMonitor:
             math.isfinite(w) for w in inp.wheel_speed) else [math.nan] * 4
 
         yaw_fault = lat_fault = single = None
+        self.suspect = False
         if moving and "yaw_rate" not in bad:
             v = speed
             r_ay = ay / v if "lat_accel" not in out_of else None
@@ -244,6 +258,11 @@ class PlausibilityMonitor:
                     vm.wheel_radius_m * vm.track_rear_m)
                 r_ws = raw - gain * v * self.ay_lag
                 r_ws_s = raw / (1.0 + gain * v * v)
+                if r_ay is not None:
+                    # the same vote on this cycle's values, unfiltered and unconfirmed: while it holds the ECU does
+                    # not act on the yaw rate (a step of the sensor's offset would be braked on at once)
+                    self.suspect = (self._agree(r_ay, r_ws_s) and self._agree(r_ws, r_ws_s) and not any(
+                        self._agree(r, x) for x in (r_ay, r_ws, r_ws_s)))
             self.r_f = self._lp(self.r_f, r, dt, t.filter_s)
             ra_prev = self.r_ay_f
             self.r_ay_f = self._lp(self.r_ay_f, r_ay, dt, t.filter_s) if r_ay is not None else None

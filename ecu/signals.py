@@ -41,6 +41,9 @@ class Faults:
     range: bool = value("-", "a sensor value is out of range or implausible",
                         View("ecu/faults/range", "implausible input", unit="0/1"), False,
                         signal="ECU_Status.FaultSensorRange")
+    plausibility: bool = value("-", "a sensor disagrees with the others (ecu.plausibility); latched",
+                               View("ecu/faults/plausibility", "implausible sensor", unit="0/1"), False,
+                               signal="ECU_Status.FaultSensorPlausibility")
 
     @property
     def any(self) -> bool:
@@ -104,6 +107,8 @@ class CycleLog:
                                  View(f"{EST}/friction_confidence", "friction confidence"))
     abs_active: float = value("-", "ABS controls a wheel", View(f"{ACT}/abs", "ABS active", unit="0/1"))
     fault: float = value("-", "the cycle ran the fault path")
+    implausible: float = value("-", "the sensors found implausible, one bit each in ecu.plausibility.SENSOR_BITS"
+                                    " order (0: none)", View("ecu/faults/implausible_sensors", "implausible sensors"))
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ timing.json, and the truth CSV if the plant could not (rebuilt from its journal)
 """
 from __future__ import annotations
 
+import csv
 import json
 import signal
 import sys
@@ -286,9 +287,17 @@ class BusRun:
             write_csv(self.out / "truth.csv", cols)
         return cols
 
+    def ecu_rows(self) -> list[dict]:
+        """The first ECU's ecu.csv, if it left one."""
+        path = self.out / "ecu.csv"
+        if not path.exists():
+            return []
+        with open(path, newline="") as f:
+            return list(csv.DictReader(f))
+
     def report(self, cols: dict | None, plant: dict | None, ecus: list[dict]) -> dict:
         if cols is not None and cols["time_s"].size > 1:
-            rep = report_for(self.setup, cols, self.vm, self.cfg.fmvss_a_deg)
+            rep = report_for(self.setup, cols, self.vm, self.cfg.fmvss_a_deg, self.ecu_rows())
         else:                                   # the plant left no journal, or a single row
             rep = {**header(self.setup), "kpi": None}
         rep["bus"] = self.observer.description if self.observer else None

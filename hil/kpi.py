@@ -234,3 +234,24 @@ def sliding_friction(veh: Vehicle, mu: float) -> float:
     force = sum(force_param(fz / ty.nominal_load_n, *ty.longitudinal.sliding_force_n) * mu / ty.reference_friction
                 for ty, fz in zip(tyres, loads))
     return force / sum(loads)
+
+
+FAULT_FLAG_WITHIN_S = 0.3                # the targets of an injected sensor fault: flagged this soon,
+FAULT_MAX_PRESSURE_BAR = 10.0            # no wheel braked beyond this by the ECU meanwhile or after
+
+
+def sensor_fault_response(sc: Scenario, c: dict, ecu_rows: list[dict]) -> dict | None:
+    """How the ECU met a scenario's injected sensor faults: when it first flagged a sensor as implausible (or out of
+    range) after the first fault's start, and the highest wheel pressure the ECU asked beyond the driver's from then
+    on (truth: the plant's brake requests, which are zero while the wheel follows the pedal)."""
+    if not sc.sensor_faults or not ecu_rows:
+        return None
+    start = min(f.start_s for f in sc.sensor_faults)
+    flagged = next((float(r["time_s"]) for r in ecu_rows if float(r["time_s"]) >= start
+                    and any(str(r[k]) in ("True", "1", "1.0") for k in ("fault_plausibility", "fault_range"))), None)
+    after = c["time_s"] >= start
+    req = max(float(np.max(c[f"brake_request_{w}_pa"][after], initial=0.0)) for w in WHEELS)
+    latency = None if flagged is None else flagged - start
+    peak = pa_to_bar(req)
+    return {"fault_start_s": start, "flagged_s": flagged, "latency_s": latency, "peak_request_bar": peak,
+            "pass": latency is not None and latency <= FAULT_FLAG_WITHIN_S and peak <= FAULT_MAX_PRESSURE_BAR}

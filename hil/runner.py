@@ -51,13 +51,17 @@ def header(setup: Setup) -> dict:
     return {"scenario": setup.scenario.name, "vehicle": setup.vehicle.name, "mode": setup.mode}
 
 
-def report_for(setup: Setup, cols: dict, vm: VehicleModel, a_deg: float | None = None) -> dict:
-    """The KPIs of a run's truth columns; `vm` is the ECU's view of the vehicle (its reference model)."""
+def report_for(setup: Setup, cols: dict, vm: VehicleModel, a_deg: float | None = None,
+               ecu_rows: list[dict] | None = None) -> dict:
+    """The KPIs of a run's truth columns; `vm` is the ECU's view of the vehicle (its reference model); `ecu_rows`
+    (ecu.csv's) tell when the ECU flagged an injected sensor fault."""
     sc, veh = setup.scenario, setup.vehicle
     amplitude = handwheel_amplitude(sc, veh, derive(veh))
     rep = {**header(setup), "kpi": kpi.general(cols, vm, kpi.KPI_REFERENCE, sc.steering.start_s)}
     rep.update(standards.metrics(cols, sc, veh, amplitude, a_deg))
     rep["rollover"] = kpi.rollover(cols)
+    if sc.sensor_faults:
+        rep["sensor_fault"] = kpi.sensor_fault_response(sc, cols, ecu_rows or [])
     if rep["rollover"]["rolled_over"]:
         standards.fail_all(rep, f"rolled over at t = {rep['rollover']['time_s']:.2f} s")
     return rep
@@ -81,7 +85,7 @@ def run_one(setup: Setup, out: Path | None = None, a_deg: float | None = None, l
         vm = vehicle_model(setup.vehicle)
     loop = run_inproc(setup.scenario, setup.vehicle, setup.mode, vm, setup.tuning, deadline)
     cols = truth_columns(loop.run.rec)
-    rep = report_for(setup, cols, vm, a_deg)
+    rep = report_for(setup, cols, vm, a_deg, loop.ecu_rows)
     rep["health"] = loop.health
     if out is not None:
         write_csv(out / "truth.csv", cols)

@@ -1,37 +1,23 @@
-"""A scenario's sensor faults seen from the ECU's side of the wire: a dropout arrives as an input its sensor
-disowns (no value, named in Inputs.invalid); an offset arrives as a reading off by the offset."""
-import math
-
+"""A sensor fault injected by the scenario (plant_sim.faults) in the closed loop: the yaw-rate sensor's offset of
+15 deg/s on a straight road is flagged within 300 ms and no wheel is braked beyond 10 bar (the issue's target, as
+the report's sensor_fault section judges it from the plant's truth and ecu.csv)."""
 import pytest
 
-from ecu.frames import EcuFrames
-from plant_sim.frames import PlantFrames
-from plant_sim.params import load_vehicle
-from plant_sim.scenario import load_scenario
-from plant_sim.sensors import SensorCluster
-from plant_sim.simulate import Run
+from hil.kpi import FAULT_FLAG_WITHIN_S, FAULT_MAX_PRESSURE_BAR
+from hil.runner import resolve, run_one
 
 
-def ecu_inputs(faults: list[dict], t: float):
-    """What the ECU decodes of the plant's sensor frames at t, the faults active (straight at 80 km/h)."""
-    run = Run(load_scenario("straight", {"sensor_faults": faults}), load_vehicle("sedan"))
-    run.advance(int(round(t / run.h)))
-    cluster, frames, ecu = SensorCluster.for_run(run), PlantFrames(), EcuFrames("none")
-    for fid, data in frames.sensor_frames(cluster.read(run.x, run.u, 0.01, run.t), run.t, cluster.invalid(run.t)):
-        ecu.feed(fid, data, run.t)
-    return ecu.inputs(run.t)
+@pytest.mark.parametrize("vehicle", ["sedan", "suv"])
+@pytest.mark.parametrize("mode", ["afs", "esp", "parallel", "integrated", "allocation"])
+def test_a_yaw_rate_offset_on_a_straight_road(vehicle, mode):
+    res = run_one(resolve("yaw_sensor_offset", vehicle, mode))
+    sf = res.report["sensor_fault"]
+    assert sf["latency_s"] is not None and sf["latency_s"] <= FAULT_FLAG_WITHIN_S, sf
+    assert sf["peak_request_bar"] <= FAULT_MAX_PRESSURE_BAR and sf["pass"], sf
+    assert res.report["kpi"]["peak_afs_deg"] < 0.5
+    degraded = [r for r in res.ecu if r["time_s"] >= sf["flagged_s"]]
+    assert degraded and all(r["degraded"] and r["fault_plausibility"] for r in degraded)
 
 
-def test_a_dropout_reaches_the_ecu_as_an_invalid_input():
-    got = ecu_inputs([{"signal": "wheel_speed_fl", "kind": "dropout", "start_s": 0.5}], 1.0)
-    assert got.invalid == frozenset({"wheel_speed_fl"}) and math.isnan(got.wheel_speed[0])
-    assert all(v == pytest.approx(80 / 3.6, rel=0.02) for v in got.wheel_speed[1:])
-    assert not math.isnan(got.yaw_rate) and not got.timeout
-    assert ecu_inputs([{"signal": "wheel_speed_fl", "kind": "dropout", "start_s": 1.5}], 1.0).invalid == frozenset()
-
-
-def test_an_offset_reaches_the_ecu_within_the_signals_resolution():
-    got = ecu_inputs([{"signal": "yaw_rate", "kind": "offset", "value": 15.0, "unit": "deg/s", "start_s": 0.5}],
-                     1.0)
-    assert math.degrees(got.yaw_rate) == pytest.approx(15.0, abs=0.01)          # YawRate: 0.01 deg/s per bit
-    assert got.invalid == frozenset()
+def test_a_run_without_injected_faults_has_no_such_section():
+    assert "sensor_fault" not in run_one(resolve("straight_braking", "sedan", "esp")).report
