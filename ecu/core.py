@@ -95,7 +95,8 @@ class EcuCore:
         caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap)) if self.abs else \
             (math.inf,) * 4
         base = tuple(min(inp.master_pressure, c) for c in caps)      # the driver's pressure as ABS lets it through
-        m_split = self.split.update(self.brakes.moment_of(base), bool(self.abs and any(self.abs.active)),
+        # the brakes' moment as the wheels have it (the hydraulics' lag: the pedal's pressure reaches them later)
+        m_split = self.split.update(brake_moment, bool(self.abs and any(self.abs.active)),
                                     est.lat_accel_mps2, dt)
         delta_split = equivalent_steer(vm, m_split)
         feed_forward = -tu.split.compensation * delta_split if self.mode.steers else 0.0

@@ -1,7 +1,7 @@
 """The README's results tables, regenerated from the code: `python -m hil.tables [--readme README.md] [--out DIR]`.
 
 Runs the comparisons the README shows (the paper's sine, the sine with dwell at 270 deg, the lane change at 80 km/h
-on both vehicles, every mode), the FMVSS 126 procedure and the ISO 3888-2 speed scan on both vehicles, and the
+on both vehicles, every mode), split-mu and straight braking, the FMVSS 126 procedure and the ISO 3888-2 speed scan on both vehicles, and the
 standard campaign's summary, and writes the tables between the README's `<!-- results:begin -->` and
 `<!-- results:end -->` markers (or prints them). The prose around them is the author's.
 """
@@ -35,6 +35,34 @@ def comparisons(out: Path, a_of: dict) -> list[str]:
             a = a_of[vehicle] if scenario == "fmvss126_swd" else None
             reports = compare(setups, out / f"{scenario}_{vehicle}", a, log=None)
             parts.append(compare_table(reports, f"{title} — {vehicle}").replace("### ", "#### ", 1))
+    return parts
+
+
+BRAKING = (("split_mu_braking", "Split-mu braking from 100 km/h (friction 0.2 left / 1.0 right), lane-keeping driver"),
+           ("straight_braking", "Straight braking from 100 km/h on friction 1.0"))
+
+
+def braking_tables(out: Path) -> list[str]:
+    """Each stop's figures per mode (hil.kpi.braking): the targets are at most 10 deg of heading change, 1 m of
+    lateral deviation and 1.3 x the ideal stopping distance for the mean friction."""
+    from .compare import compare
+    parts = []
+    for scenario, title in BRAKING:
+        lines = [f"#### {title}", "", "| vehicle | mode | stopping distance (m) | ratio to ideal | locked wheels (m) |"
+                 " heading change (deg) | lateral deviation (m) | verdict |", "|---|---|---|---|---|---|---|---|"]
+        for vehicle in VEHICLES:
+            reports = compare([resolve(scenario, vehicle, m) for m in MODES], out / f"{scenario}_{vehicle}",
+                              None, log=None)
+            for r in reports:
+                b = r["braking"]
+                dist = "not stopped" if b["stopping_distance_m"] is None else f"{b['stopping_distance_m']:.1f}"
+                ratio = "" if b["stopping_distance_ratio"] is None else f"{b['stopping_distance_ratio']:.2f}"
+                locked = b.get("locked_wheel_stopping_distance_m")
+                verdict = {True: "pass", False: "FAIL", None: "not evaluated"}[b["pass"]]
+                lines.append(f"| {vehicle} | {r['mode']} | {dist} | {ratio} | "
+                             f"{'' if locked is None else f'{locked:.1f}'} | {b['heading_change_deg']:.1f} | "
+                             f"{b['lateral_deviation_m']:.2f} | {verdict} |")
+        parts.append("\n".join(lines) + "\n")
     return parts
 
 
@@ -90,7 +118,7 @@ def campaign_table(out: Path) -> str:
 
 def build(out: Path) -> str:
     fmvss, a_of = fmvss_table(out)
-    parts = [*comparisons(out, a_of), fmvss, search_table(), campaign_table(out)]
+    parts = [*comparisons(out, a_of), *braking_tables(out), fmvss, search_table(), campaign_table(out)]
     return "\n".join(parts)
 
 
