@@ -17,6 +17,8 @@ Below a minimum speed ABS lets the wheels follow the request (the end of a stop)
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 
 from common.units import bar_to_pa, kmh_to_mps
@@ -38,8 +40,10 @@ class AbsTuning:
     min_request_bar: float = field(default=2.0, metadata=bounds(ge=0, doc="no ABS on a lighter request"))
     yaw_build_barps: float = field(default=150.0, metadata=bounds(ge=0, doc="split friction: the grippier front"
                                                                            " wheel's lead grows at most this fast"))
-    rear_lead_barps: float = field(default=0.0, metadata=bounds(ge=0, doc="the same for the rear wheels (0:"
-                                                                          " select-low)"))
+    rear_lead_barps: float = field(default=0.0, metadata=bounds(ge=0, doc="the same for the rear wheels while"
+                                                                          " the car runs straight (0: select-low)"))
+    rear_max_lead_bar: float = field(default=1000.0, metadata=bounds(ge=0, doc="and the rear lead stops growing"
+                                                                              " here, bar"))
 
 
 class AbsController:
@@ -59,10 +63,12 @@ class AbsController:
         return max(t.min_target_slip, min(t.target_slip, t.target_slip * mu))
 
     def update(self, request: list[float], slip: tuple[float, ...], plane_speed: tuple[float, ...],
-               pressure: list[float], speed: float, mu: float, dt: float, intended=(0.0,) * 4) -> list[float]:
+               pressure: list[float], speed: float, mu: float, dt: float, intended=(0.0,) * 4,
+               straight: bool = False) -> list[float]:
         """The wheels' pressures (Pa) after ABS, from the requests (driver + ESP, Pa), the wheels' slips and
         plane speeds (ecu.wheels), their estimated pressures (ecu.hydraulics) and the ESP's part of the requests
-        (`intended`, the differences it asks for on purpose)."""
+        (`intended`, the differences it asks for on purpose). `straight`: the car runs straight (split friction,
+        not a turn's unloaded inner wheel), so the rear's grippier wheel may lead; else the rear is select-low."""
         t = self.t
         lam = self.target(mu)
         slow = speed < kmh_to_mps(t.min_speed_kmh)
@@ -84,18 +90,20 @@ class AbsController:
                 self._end(i)
         out = [min(request[i], self.cap[i]) if self.active[i] else request[i] for i in range(4)]
         self._lead(0, FL, FR, t.yaw_build_barps, out, intended, dt)
-        self._lead(1, RL, RR, t.rear_lead_barps, out, intended, dt)
+        self._lead(1, RL, RR, t.rear_lead_barps if straight else 0.0, out, intended, dt,
+                   bar_to_pa(t.rear_max_lead_bar) if straight else 0.0)
         return out
 
     def _end(self, i: int) -> None:
         self.active[i], self.cap[i], self.below[i] = False, self.pmax, 0.0
 
-    def _lead(self, axle: int, a: int, b: int, rate_barps: float, p: list[float], intended, dt: float) -> None:
+    def _lead(self, axle: int, a: int, b: int, rate_barps: float, p: list[float], intended, dt: float,
+              most: float = math.inf) -> None:
         """Split friction on one axle: while either wheel is in ABS, the other leads it by at most a lead that
         grows at `rate_barps` from the start, plus the difference the ESP asks for."""
         if not (self.active[a] or self.active[b]):
             self.lead[axle] = None
             return
-        self.lead[axle] = 0.0 if self.lead[axle] is None else self.lead[axle] + bar_to_pa(rate_barps) * dt
+        self.lead[axle] = 0.0 if self.lead[axle] is None else min(self.lead[axle] + bar_to_pa(rate_barps) * dt, most)
         low, high = (a, b) if p[a] <= p[b] else (b, a)
         p[high] = min(p[high], p[low] + self.lead[axle] + max(intended[high] - intended[low], 0.0))

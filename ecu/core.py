@@ -98,7 +98,7 @@ class EcuCore:
         # the brakes' moment as the wheels have it (the hydraulics' lag: the pedal's pressure reaches them later)
         m_split = self.split.update(brake_moment, bool(self.abs and any(self.abs.active)),
                                     est.lat_accel_mps2, dt)
-        delta_split = equivalent_steer(vm, m_split)
+        delta_split = equivalent_steer(vm, m_split, tu.split.braked_stiffness)
         feed_forward = -tu.split.compensation * delta_split if self.mode.steers else 0.0
         feed_forward = max(-self.afs.limit, min(self.afs.limit, feed_forward))
         r_d = desired_yaw_rate(delta_driver + delta_split + feed_forward, v, vm, tu.reference, mu)
@@ -124,7 +124,9 @@ class EcuCore:
             spin = self.traction.update(motion.slip, motion.plane_speed, v,
                                         inp.master_pressure > bar_to_pa(tu.abs.min_request_bar), dt)
             esp = [max(p, q) if p >= 0.0 else p for p, q in zip(esp, spin)]
-        commands = self.brake_commands(afs_cmd, esp, inp.master_pressure, caps, motion, wheel_pressure, v, mu)
+        straight = abs(est.lat_accel_mps2) < tu.split.max_lat_accel_mps2
+        commands = self.brake_commands(afs_cmd, esp, inp.master_pressure, caps, motion, wheel_pressure, v, mu,
+                                       straight)
         log = CycleLog(
             speed_est=v, beta_est=beta, beta_model=est.beta_model_rad, beta_rate_est=beta_rate, ref_yaw_rate=r_d,
             yaw_error=e_r, yaw_accel_est=est.yaw_accel_radps2, lat_accel_cg=est.lat_accel_mps2,
@@ -138,13 +140,14 @@ class EcuCore:
         return Outputs(commands, faults, False, inp.sensor_counter, log)
 
     def brake_commands(self, afs_cmd: float, esp: list[float], master: float, caps, motion: WheelMotion,
-                       wheel_pressure: list[float], speed: float, mu: float) -> Commands:
+                       wheel_pressure: list[float], speed: float, mu: float, straight: bool = False) -> Commands:
         """Each wheel's request is the driver's master-cylinder pressure (as ABS let it through last cycle, `caps`)
-        plus the ESP's change, which may take pressure off; ABS lowers it where the wheel would lock. A wheel is controlled (its valves hold it at the target) where the target differs from
-        the master cylinder's; the others follow the pedal."""
+        plus the ESP's change, which may take pressure off; ABS lowers it where the wheel would lock. A wheel is
+        controlled (its valves hold it at the target) where the target differs from the master cylinder's; the
+        others follow the pedal. `straight`: the car runs straight enough for a split-friction rear lead."""
         request = [min(master + max(p, 0.0), self.brakes.pmax) for p in esp]
         target = self.abs.update(request, motion.slip, motion.plane_speed, wheel_pressure, speed, mu, self.dt,
-                                 esp) if self.abs else request
+                                 esp, straight) if self.abs else request
         # pressure taken off: below what the wheel had (the driver's through ABS)
         target = [min(p, max(min(master, c) + d, 0.0)) if d < 0.0 else p for p, c, d in zip(target, caps, esp)]
         ctl = tuple(1.0 if abs(p - master) > CONTROL_MARGIN_PA else 0.0 for p in target)

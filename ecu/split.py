@@ -24,13 +24,18 @@ class SplitTuning:
     min_moment_nm: float = field(default=300.0, metadata=bounds(ge=0, doc="and beyond this brake yaw moment"))
     filter_s: float = field(default=0.15, metadata=bounds(gt=0, doc="time constant of the moment's estimate (the"
                                                                     " car's yaw response lags the moment)"))
+    braked_stiffness: float = field(default=1.0, metadata=bounds(gt=0, le=1.0, doc="the axles' cornering stiffness"
+                                                                              " under ABS braking, as a share of"
+                                                                              " the free-rolling one"))
     compensation: float = field(default=1.0, metadata=bounds(ge=0, le=1.5, doc="share of the equivalent steer a"
                                                                                " steering mode applies"))
 
 
-def equivalent_steer(vm: VehicleModel, moment: float) -> float:
-    """delta_M = M (1/C_f + 1/C_r) / L, rad."""
-    return moment * (1.0 / vm.cornering_stiffness_front_npr + 1.0 / vm.cornering_stiffness_rear_npr) / vm.wheelbase_m
+def equivalent_steer(vm: VehicleModel, moment: float, stiffness_share: float = 1.0) -> float:
+    """delta_M = M (1/C_f + 1/C_r) / L, rad, with both stiffnesses at `stiffness_share` of the free-rolling ones
+    (a tyre that transmits a brake force has less left for the side: combined slip)."""
+    return moment * (1.0 / vm.cornering_stiffness_front_npr + 1.0 / vm.cornering_stiffness_rear_npr) / (
+        vm.wheelbase_m * stiffness_share)
 
 
 class SplitMoment:
