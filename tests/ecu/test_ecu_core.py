@@ -120,8 +120,9 @@ def test_bad_tuning_file_names_file_and_key(tmp_path):
     src = TUNING_DIR / "default.toml"
     raises(load_tuning, edited(src, tmp_path, "period_s = 0.01", "period_s = -0.01"), "period_s",
            "must be greater than 0.0005, got -0.01")
-    raises(load_tuning, edited(src, tmp_path, "k_yaw_nmps = 30000.0", 'k_yaw_nmps = "fast"'), "esp.k_yaw_nmps",
-           "expected a number")
+    first = next(line.split("#")[0].strip() for line in src.read_text().splitlines()
+                 if line.startswith("k_yaw_nmps"))                    # the [esp] section's, whatever its value
+    raises(load_tuning, edited(src, tmp_path, first, 'k_yaw_nmps = "fast"'), "esp.k_yaw_nmps", "expected a number")
 
 
 def test_bad_vehicle_model_names_file_and_key(tmp_path, vm):
