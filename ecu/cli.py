@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from node.args import Formatter, NodeArgs, add_debug_argument, add_node_arguments, run_command
+from node.args import Formatter, NodeArgs, add_debug_argument, add_node_arguments, positive_seconds, run_command
 from typedtoml import parse_sets
 
 from .modes import MODES
@@ -17,7 +17,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--vehicle-model", required=True, help="the ECU's vehicle model TOML")
     ap.add_argument("--tuning", default="default", help="built-in tuning name or a TOML file")
     ap.add_argument("--set", action="append", metavar="KEY=VALUE", help="tuning override (esp.k_yaw_nmps=20000)")
-    ap.add_argument("--duration", type=float, help="stop after this many seconds of ECU time")
+    ap.add_argument("--duration", type=positive_seconds, help="stop after this many seconds of ECU time")
     ap.add_argument("--phase", type=float, default=0.0, help="realtime: cycle offset after the start time, s")
     ap.add_argument("--append", action="store_true", help="append to an existing ecu.csv (a restarted ECU)")
     add_node_arguments(ap, out_help="directory for ecu.csv and the status file", status="ecu.json")

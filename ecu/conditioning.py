@@ -14,10 +14,11 @@ from .signals import Inputs
 
 @dataclass(frozen=True)
 class RangeLimits:
-    max_wheel_speed_kmh: float = 250.0
-    max_yaw_rate_dps: float = 150.0
-    max_accel_mps2: float = 25.0
-    max_handwheel_deg: float = 1000.0
+    max_wheel_speed_kmh: float = field(default=250.0, metadata=bounds(gt=0, doc="a wheel faster is out of range"))
+    max_yaw_rate_dps: float = field(default=150.0, metadata=bounds(gt=0, doc="a yaw rate beyond is out of range"))
+    max_accel_mps2: float = field(default=25.0, metadata=bounds(gt=0, doc="an acceleration beyond is out of range"))
+    max_handwheel_deg: float = field(default=1000.0, metadata=bounds(gt=0, doc="a handwheel angle beyond is out of"
+                                                                               " range"))
     max_wheel_spread_kmh: float = field(default=250.0, metadata=bounds(
         gt=0, doc="between wheels; a locked wheel is plausible"))
 

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from ecu.vehicle_model import VehicleModel
+from node.args import make_dir
 from node.transport import check_spec
 from plant_sim.journal import read_journal
 from plant_sim.plant import DEFAULT_STEP_S as PLANT_STEP_S
@@ -319,7 +320,7 @@ def check_bus(spec: str) -> None:
 
 
 def prepare_out(out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     for name in OUTPUTS:
         (out / name).unlink(missing_ok=True)
     for stale in [*out.glob("ecu*.json"), *out.glob("*.rrd")]:

@@ -4,6 +4,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from node.args import make_dir
+
 from . import figures, standards
 from .batch import run_batch
 from .fmt import num
@@ -45,7 +47,7 @@ def compare(setups: list[Setup], out: Path, a_deg: float | None = None, log=FILE
             workers: int | None = None) -> list[dict]:
     """`log` (recording.Logging, None for none) records each mode's run into its directory or a live viewer; the
     modes run on `workers` processes (default: every core)."""
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     results = run_batch(setups, [out / s.mode for s in setups], a_deg, log, keep=True, workers=workers,
                         what="modes")
     reports = [r["report"] for r in results]

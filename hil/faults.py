@@ -8,6 +8,8 @@ carries it in PLANT_SimTime), so the same fault lands at the same point in real 
 """
 from __future__ import annotations
 
+import math
+
 import signal
 from dataclasses import dataclass
 
@@ -33,7 +35,7 @@ def parse_injection(text: str) -> Injection:
         at_s = float(at)
     except ValueError:
         at_s = -1.0
-    if not sep or action not in ACTIONS or target not in TARGETS or at_s < 0 or (
+    if not sep or action not in ACTIONS or target not in TARGETS or not 0.0 <= at_s < math.inf or (
             action == "restart" and target != "ecu"):
         raise ValueError(f"--inject {text!r}: expected ACTION:PROCESS@SECONDS with ACTION one of"
                          f" {', '.join(ACTIONS)} and PROCESS plant or ecu (restart: ecu only)")

@@ -8,6 +8,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from node.args import make_dir
+
 from .batch import run_batch
 from .fmt import num
 from .runner import resolve, run_one
@@ -33,7 +35,7 @@ def find_a(vehicle: str, mode: str, tuning: str, sets: dict, out: Path | None) -
 def procedure(vehicle: str, mode: str, out: Path, tuning: str = "default", sets: dict | None = None,
               workers: int | None = None) -> dict:
     sets = dict(sets or {})
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     a = find_a(vehicle, mode, tuning, sets, out / "sis")
     runs = []
     amps = amplitudes(a)

@@ -9,6 +9,7 @@ from ecu.calibration import Tuning, load_tuning
 from ecu.modes import MODES
 from ecu.vehicle_model import VehicleModel
 from ecu.rows import RowWriter
+from node.args import make_dir
 from plant_sim.derived import derive
 from plant_sim.params import Vehicle, load_vehicle
 from plant_sim.scenario import Scenario, handwheel_amplitude, load_scenario
@@ -79,7 +80,7 @@ def run_one(setup: Setup, out: Path | None = None, a_deg: float | None = None, l
     """`log` (a recording.Logging) records the run into `out` (plant.rrd, ecu.rrd, hil.rrd) or a live viewer;
     `deadline` (time.monotonic()) bounds its wall time (inproc.RunTimeLimit)."""
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
+        make_dir(out)
         vm = write_for(setup.vehicle, out / "ecu_vehicle.toml")
     else:
         vm = vehicle_model(setup.vehicle)

@@ -10,6 +10,8 @@ config they fill; and how every command line of the project reports an error.
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -94,8 +96,37 @@ class NodeArgs:
     def make_out(self) -> Path | None:
         """The output directory, created; None without --out."""
         if self.out is not None:
-            self.out.mkdir(parents=True, exist_ok=True)
+            make_dir(self.out)
         return self.out
+
+
+def make_dir(path: Path, what: str = "--out") -> Path:
+    """`path` as a directory, created with its parents; an error names it and why it cannot be one."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise ValueError(f"{what} {path}: exists and is not a directory") from None
+    except NotADirectoryError:
+        raise ValueError(f"{what} {path}: a part of the path is a file, not a directory") from None
+    except PermissionError:
+        raise ValueError(f"{what} {path}: no permission to create it") from None
+    except OSError as e:
+        raise ValueError(f"{what} {path}: cannot be created ({e.strerror or e})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise ValueError(f"{what} {path}: not writable")
+    return path
+
+
+def positive_seconds(text: str) -> float:
+    """An argparse type: a finite number of seconds above zero."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not 0.0 < value < math.inf:
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds above 0, got {text}")
+    return value
 
 
 DEBUG_HELP = "on an error, show its traceback instead of one line"

@@ -65,7 +65,7 @@ class Tyre:
 
 @dataclass(frozen=True)
 class Body:
-    mass_kg: float = field(metadata=bounds(gt=0, doc="whole vehicle, unsprung masses included"))
+    mass_kg: float = field(metadata=bounds(gt=0, le=1e5, doc="whole vehicle, unsprung masses included"))
     wheelbase_m: float = field(metadata=POS)
     cg_to_front_axle_m: float = field(metadata=bounds(gt=0, doc="whole-vehicle CG behind the front axle"))
     cg_height_m: float = field(metadata=bounds(gt=0, doc="whole-vehicle CG above ground, at rest"))
@@ -105,7 +105,7 @@ class Axle:
 class Steering:
     ratio: float = field(metadata=bounds(gt=1, doc="handwheel angle / road-wheel angle"))
     max_road_wheel_deg: float = field(metadata=POS)
-    afs_max_deg: float = field(metadata=bounds(ge=0, doc="superimposed road-wheel angle limit"))
+    afs_max_deg: float = field(metadata=bounds(ge=0, le=45, doc="superimposed road-wheel angle limit"))
     afs_rate_dps: float = field(metadata=bounds(gt=0, doc="superimposed angle rate limit, road wheel"))
     afs_time_constant_s: float = field(metadata=bounds(gt=0))
 

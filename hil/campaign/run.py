@@ -12,6 +12,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from node.args import make_dir
 from typedtoml import read_toml
 
 from . import summary
@@ -80,7 +81,7 @@ def run_campaign(cfg: CampaignConfig, log=print) -> int:
 
 def _run(cfg: CampaignConfig, log) -> int:
     spec = load_spec(cfg.spec)
-    cfg.out.mkdir(parents=True, exist_ok=True)
+    make_dir(cfg.out)
     old = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
     engine = None
     interrupted = False

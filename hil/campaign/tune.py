@@ -20,6 +20,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from node.args import make_dir
+
 from .engine import make_engine
 from .run import find_a
 from .spec import Case, expand, load_spec
@@ -73,7 +75,7 @@ def tune(spec_path: Path, mode: str, params: list[Param], out: Path, rounds: int
          workers: int | None = None, log=print, fixed: dict | None = None) -> dict:
     """`fixed`: ECU tuning keys held at their values in every run of the mode (not in no control's)."""
     spec = load_spec(spec_path)
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     engine = make_engine("local", workers, None, warm)
     history = []
     try:

@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from ecu.modes import MODES
+from node.args import make_dir
 from typedtoml import parse_sets
 
 from .common import add_common, mode_list
@@ -30,7 +31,7 @@ def search_command(a) -> int:
         best = "none" if r["max_pass_kmh"] is None else f"{r['max_pass_kmh']:.0f} km/h"
         print(f"{m:11s} highest pass {best:9s} ({len(r['passed_kmh'])} of {int(a.high - a.low) + 1} speeds pass)")
     if a.out:
-        Path(a.out).mkdir(parents=True, exist_ok=True)
+        make_dir(Path(a.out))
         (Path(a.out) / "iso3888_2_speed.json").write_text(json.dumps({"vehicle": a.vehicle, "modes": rows},
                                                                      indent=2) + "\n")
     return 0

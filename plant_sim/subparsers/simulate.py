@@ -5,6 +5,8 @@ import json
 import time
 from pathlib import Path
 
+from node.args import make_dir
+
 from ..params import load_vehicle
 from ..plant import DEFAULT_STEP_S
 from ..scenario import load_scenario
@@ -36,7 +38,7 @@ def simulate_command(a) -> int:
     run = simulate(sc, veh, a.step, a.record)
     elapsed = time.perf_counter() - t0
     out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     cols = truth_columns(run.rec)
     write_csv(out / "truth.csv", cols)
     summary = {"scenario": sc.name, "scenario_file": sc.source_file, "vehicle": veh.name,
