@@ -7,8 +7,9 @@ EPS_S = 1e-9
 
 
 class Schedule:
-    def __init__(self, packer: Packer, t0: float = 0.0):
-        self.cycle = {name: cyc for name, _, cyc in packer.messages()}
+    def __init__(self, packer: Packer, t0: float = 0.0, exclude=()):
+        """`exclude`: messages not on the schedule (an authenticator goes with the frames it covers)."""
+        self.cycle = {name: cyc for name, _, cyc in packer.messages() if name not in exclude}
         self.next = {name: t0 for name in self.cycle}
 
     def due(self, t: float) -> list[str]:

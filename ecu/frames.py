@@ -10,8 +10,9 @@ from __future__ import annotations
 import math
 
 from common.wheels import WHEELS
-from dbc.codec import Packer, Parser
+from dbc.codec import Packer, Parser, load_database
 from dbc.schedule import Schedule
+from dbc.secoc import Signer, Verifier, auth_specs
 from dbc.wire import ECHOED_FRAME
 
 from .modes import mode_index
@@ -23,16 +24,36 @@ WHEEL_FIELDS = tuple(f"wheel_speed_{w}" for w in WHEELS)
 
 
 class EcuFrames:
-    def __init__(self, mode: str):
+    def __init__(self, mode: str, key: bytes | None = None):
+        """`key`: the run's SecOC key (dbc.secoc), as PlantFrames."""
         self.mode = mode
         self.mode_index = mode_index(mode)
         self.packer = Packer("ECU")
         self.parser = Parser("ECU")
-        self.schedule = Schedule(self.packer)
+        specs = auth_specs(load_database())
+        self.auth_names = {s.name for s in specs.values()}
+        self.schedule = Schedule(self.packer, exclude=self.auth_names)
+        self.signer = Signer(key, specs["ECU"], self.packer) if key is not None else None
+        self.verifier = Verifier(key, specs["PLANT"], load_database()) if key is not None else None
+        self.trigger_id = specs["PLANT"].frame_id if key is not None else None     # a cycle's last frame
         self._errors_seen = 0
 
-    def feed(self, arbitration_id: int, data: bytes, t: float) -> str | None:
-        return self.parser.feed(arbitration_id, data, t)
+    def feed(self, arbitration_id: int, data: bytes, t: float) -> list[str]:
+        """The names of the messages accepted by this frame's arrival (see PlantFrames.feed)."""
+        if self.verifier is None:
+            name = self.parser.feed(arbitration_id, data, t)
+            return [name] if name is not None else []
+        return [n for fid, d, ta in self.verifier.admit(arbitration_id, data, t)
+                if (n := self.parser.feed(fid, d, ta)) is not None]
+
+    def health(self) -> dict:
+        """The parser's counters and, with SecOC, the verifier's (dbc.secoc.COUNTERS)."""
+        return {**self.parser.health(), **(self.verifier.stats if self.verifier else {})}
+
+    def auth_status(self) -> dict:
+        """Whether frames are authenticated, and when the first one failed (None: never)."""
+        v = self.verifier
+        return {"on": v is not None, "first_failure_s": v.first_failure_s if v else None}
 
     def _new_errors(self) -> bool:
         total = self.parser.total(*ERROR_COUNTERS)
@@ -69,4 +90,6 @@ class EcuFrames:
         return WIRE.encode(name, {**o.fields(), "mode": self.mode_index})
 
     def command_frames(self, o: Outputs, t: float) -> list[tuple[int, bytes]]:
-        return [self.packer.encode(n, self.values(n, o)) for n in self.schedule.due(t)]
+        """The frames due at t, followed by their authenticator."""
+        frames = [self.packer.encode(n, self.values(n, o)) for n in self.schedule.due(t)]
+        return frames + [self.signer.sign(frames, t)] if self.signer is not None and frames else frames

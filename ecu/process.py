@@ -65,6 +65,7 @@ class EcuConfig:
     append: bool = False
     status_name: str = "ecu.json"
     target: Target | None = None            # the run's recording (None: logging off)
+    key: bytes | None = None                # the run's SecOC key (None: no authentication)
 
     @property
     def process_name(self) -> str:
@@ -98,7 +99,7 @@ class EcuProcess(Node):
         tuning = load_tuning(cfg.tuning, cfg.sets)
         self.period = tuning.period_s
         self.core = EcuCore(cfg.mode, load_vehicle_model(cfg.vehicle_model), tuning)
-        self.frames = EcuFrames(cfg.mode)
+        self.frames = EcuFrames(cfg.mode, cfg.key)
         self.time_id = frame_id(TIME_FRAME)
         # the recorder's writer process starts before any real-time setup, so it does not inherit it
         self.log = EcuLog(recorder_for(cfg.target, cfg.process_name))
@@ -164,12 +165,12 @@ class EcuProcess(Node):
                 batch = [item]
             for arrival, msg in batch:
                 t = arrival - t0
-                name = self.frames.feed(msg.arbitration_id, msg.data, t)
-                if name == TIME_FRAME and not self.frames.parser.values(TIME_FRAME)["SimRunning"]:
-                    return None
-                if self.sample.complete(name, self.frames.parser.is_valid(TIME_FRAME, t)):
-                    self.step(t)
-                    n += 1
+                for name in self.frames.feed(msg.arbitration_id, msg.data, t):
+                    if name == TIME_FRAME and not self.frames.parser.values(TIME_FRAME)["SimRunning"]:
+                        return None
+                    if self.sample.complete(name, self.frames.parser.is_valid(TIME_FRAME, t)):
+                        self.step(t)
+                        n += 1
 
     def run_lockstep(self) -> None:
         pending: list[can.Message] = []
@@ -180,21 +181,22 @@ class EcuProcess(Node):
                 continue
             _, msg = item
             pending.append(msg)
-            if msg.arbitration_id != self.time_id:
+            # a cycle ends with the time frame, or with SecOC with its authenticator after it
+            if msg.arbitration_id != (self.frames.trigger_id or self.time_id):
                 continue
             # in lock-step the time frame's own time is the time the cycle's frames are fed at
-            time_values = self.frames.parser.peek(TIME_FRAME, msg.data)
-            if time_values is not None and not time_values["SimRunning"]:
-                self.exit = "plant finished"
-                return
+            time_msg = next((m for m in reversed(pending) if m.arbitration_id == self.time_id), None)
+            time_values = self.frames.parser.peek(TIME_FRAME, time_msg.data) if time_msg is not None else None
             if time_values is None:     # a broken time frame: the cycle still ends, one period on
                 t = 0.0 if last_t is None else last_t + self.period
             else:
                 t = time_values["SimTime"]
             start = time.monotonic()
-            for m in pending:
-                self.frames.feed(m.arbitration_id, m.data, t)
+            accepted = [n for m in pending for n in self.frames.feed(m.arbitration_id, m.data, t)]
             pending.clear()
+            if TIME_FRAME in accepted and not self.frames.parser.values(TIME_FRAME)["SimRunning"]:
+                self.exit = "plant finished"        # only an accepted (authenticated) time frame says so
+                return
             self.step(t)
             self.send(t)
             self.compute.append(time.monotonic() - start)
@@ -222,7 +224,8 @@ class EcuProcess(Node):
         return {"node": "ECU", "bus": self.description, "clock": self.cfg.clock, "mode": self.cfg.mode,
                 "t0": self.t0, "exit": self.exit, "rows": self.rows.rows if self.rows else 0,
                 "core_steps": self.steps, "held_cycles": self.held, "catch_up_cycles": self.catch_ups,
-                "timing": timing, "health": self.frames.parser.health(), "tx_errors": self.tx_errors,
+                "timing": timing, "health": self.frames.health(), "auth": self.frames.auth_status(),
+                "tx_errors": self.tx_errors,
                 "rx_errors": self.rx.errors, "faults_at_exit": faults, "rt_setup": self.rt_setup}
 
     def close(self, started: bool = True) -> None:

@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from dbc.secoc import AUTH_OFF, AUTH_ON, generate_key
 from ecu.vehicle_model import VehicleModel
 from node.args import make_dir
 from node.transport import check_spec
@@ -43,7 +44,8 @@ START_MARGIN_S = 0.3
 POLL_S = 0.02
 END_GRACE_S = 3.0          # for the ECU to end by itself after the plant's last frame
 DEAD_PLANT_GRACE_S = 1.0   # an ECU whose plant died runs on this long (it must see the timeout), then SIGTERM
-OUTPUTS = ("truth.csv", "ecu.csv", "recording.f64", "plant.json", "report.json", "timing.json", "bus.log",
+KEY_FILE = "secoc.key"                  # the run's SecOC key, written by the harness
+OUTPUTS = (KEY_FILE, "truth.csv", "ecu.csv", "recording.f64", "plant.json", "report.json", "timing.json", "bus.log",
            "plant.log", "ecu.log")
 
 
@@ -91,6 +93,7 @@ class BusRun:
         """What both processes are given: node.args's arguments, their --set items and the recording."""
         c = self.cfg
         argv = ["--bus", c.bus, "--clock", c.clock, "--out", str(self.out), "--wait-start"]
+        argv += ["--key-file", str(self.out / KEY_FILE)] if c.auth else ["--no-auth"]
         argv += [x for s in sets for x in ("--set", s)]
         argv += self.target.argv() if self.target else []
         argv += ["--rt", "--cpu", str(cpu)] if c.rt else []
@@ -302,6 +305,7 @@ class BusRun:
         else:                                   # the plant left no journal, or a single row
             rep = {**header(self.setup), "kpi": None}
         rep["bus"] = self.observer.description if self.observer else None
+        rep["auth"] = AUTH_ON if self.cfg.auth else AUTH_OFF
         rep["clock"] = self.cfg.clock
         rep["outcome"] = self.outcome
         rep["health"] = health(plant, ecus, self.observer)
@@ -336,6 +340,8 @@ def run_bus(cfg: RunConfig) -> int:
     setup = cfg.setup()
     out = cfg.out
     prepare_out(out)
+    if cfg.auth:
+        generate_key(out / KEY_FILE)            # a fresh key per run, mode 0600, never in the repository
     vm = write_for(setup.vehicle, out / "ecu_vehicle.toml")
     br = BusRun(cfg, setup, vm, cfg.log.target(out) if cfg.log else None)
     with SignalGuard() as guard:            # held while the files are written too: a second signal waits

@@ -36,6 +36,7 @@ class RunConfig:
     plant_cpu: int = 1                      # with rt: each process's CPU
     ecu_cpu: int = 0
     debug: bool = False                     # the processes show an error's traceback, not one line
+    auth: bool = True                       # SecOC on every frame (a fresh key per run); False: --no-auth
 
     def __post_init__(self):
         object.__setattr__(self, "out", Path(self.out))

@@ -34,14 +34,15 @@ class RunTimeLimit(RuntimeError):
 
 
 def run_inproc(scenario: Scenario, vehicle: Vehicle, mode: str, vm: VehicleModel, tuning: Tuning,
-               deadline: float | None = None) -> ClosedLoop:
-    """`deadline`: a time.monotonic() the run must end by, else RunTimeLimit."""
+               deadline: float | None = None, key: bytes | None = None) -> ClosedLoop:
+    """`deadline`: a time.monotonic() the run must end by, else RunTimeLimit; `key`: the SecOC key (None: the
+    frames are not authenticated)."""
     run = Run(scenario, vehicle)
     every = int(round(tuning.period_s / run.h))
     if abs(every * run.h - tuning.period_s) > 1e-12:
         raise ValueError(f"ECU period {tuning.period_s} s is not a multiple of the plant step {run.h} s")
     sensors = SensorCluster.for_run(run)
-    plant, ecu = PlantFrames(), EcuFrames(mode)
+    plant, ecu = PlantFrames(key), EcuFrames(mode, key)
     core = EcuCore(mode, vm, tuning)
     loop = ClosedLoop(run)
     while not run.done:
@@ -57,5 +58,7 @@ def run_inproc(scenario: Scenario, vehicle: Vehicle, mode: str, vm: VehicleModel
         run.advance(every)
         if deadline is not None and time.monotonic() > deadline:
             raise RunTimeLimit(f"over its time limit at t = {run.t:.2f} s of {scenario.duration_s:g} s")
-    loop.health = {"ecu": ecu.parser.health(), "plant": plant.parser.health()}
+    for fid, data in plant.end_frames(run.t):      # as over a bus: the plant says it finished
+        ecu.feed(fid, data, run.t)
+    loop.health = {"ecu": ecu.health(), "plant": plant.health()}
     return loop

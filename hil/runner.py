@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from dbc.secoc import AUTH_OFF, AUTH_ON, KEY_BYTES
 from ecu.calibration import Tuning, load_tuning
 from ecu.modes import MODES
 from ecu.vehicle_model import VehicleModel
@@ -76,7 +78,7 @@ class Result:
 
 
 def run_one(setup: Setup, out: Path | None = None, a_deg: float | None = None, log=None,
-            deadline: float | None = None) -> Result:
+            deadline: float | None = None, auth: bool = True) -> Result:
     """`log` (a recording.Logging) records the run into `out` (plant.rrd, ecu.rrd, hil.rrd) or a live viewer;
     `deadline` (time.monotonic()) bounds its wall time (inproc.RunTimeLimit)."""
     if out is not None:
@@ -84,10 +86,12 @@ def run_one(setup: Setup, out: Path | None = None, a_deg: float | None = None, l
         vm = write_for(setup.vehicle, out / "ecu_vehicle.toml")
     else:
         vm = vehicle_model(setup.vehicle)
-    loop = run_inproc(setup.scenario, setup.vehicle, setup.mode, vm, setup.tuning, deadline)
+    key = os.urandom(KEY_BYTES) if auth else None      # a fresh key per run (the frames' MACs are in no output)
+    loop = run_inproc(setup.scenario, setup.vehicle, setup.mode, vm, setup.tuning, deadline, key)
     cols = truth_columns(loop.run.rec)
     rep = report_for(setup, cols, vm, a_deg, loop.ecu_rows)
     rep["health"] = loop.health
+    rep["auth"] = AUTH_ON if auth else AUTH_OFF
     if out is not None:
         write_csv(out / "truth.csv", cols)
         write_rows(out / "ecu.csv", loop.ecu_rows)

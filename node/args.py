@@ -73,6 +73,9 @@ def add_node_arguments(parser, out_help: str, status: str | None = None) -> None
     g.add_argument("--wait-start", action="store_true", help="print READY, then read START <t0> from stdin")
     if status is not None:
         g.add_argument("--status", default=status, help="status file name in --out")
+    a = g.add_mutually_exclusive_group()
+    a.add_argument("--key-file", help="the run's SecOC key (32 hex digits, mode 0600): frames are authenticated")
+    a.add_argument("--no-auth", action="store_true", help="no SecOC: talk to a device without it")
     add_recording_arguments(parser)
 
 
@@ -87,11 +90,24 @@ class NodeArgs:
     wait_start: bool = False
     status: str | None = None               # the status file name, for a process that has --status
     target: Target | None = None            # the run's recording (None: logging off)
+    key_file: Path | None = None            # the run's SecOC key
+    no_auth: bool = False
 
     @classmethod
     def from_namespace(cls, ns: argparse.Namespace) -> "NodeArgs":
         return cls(bus=ns.bus, clock=ns.clock, out=Path(ns.out) if ns.out else None, rt=ns.rt, cpu=ns.cpu,
-                   wait_start=ns.wait_start, status=getattr(ns, "status", None), target=recording_target(ns))
+                   wait_start=ns.wait_start, status=getattr(ns, "status", None), target=recording_target(ns),
+                   key_file=Path(ns.key_file) if ns.key_file else None, no_auth=ns.no_auth)
+
+    def key(self) -> bytes | None:
+        """The SecOC key (None with --no-auth); without either option an error: a node does not fall back to
+        unauthenticated frames silently."""
+        if self.no_auth:
+            return None
+        if self.key_file is None:
+            raise ValueError("no SecOC key: give --key-file FILE (the run's key), or --no-auth")
+        from dbc.secoc import load_key
+        return load_key(self.key_file)
 
     def make_out(self) -> Path | None:
         """The output directory, created; None without --out."""

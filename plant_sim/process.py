@@ -62,6 +62,7 @@ class PlantConfig:
     lost_wait_s: float = LOST_WAIT_S
     max_burst: int = MAX_BURST_STEPS
     target: Target | None = None            # the run's recording (None: logging off)
+    key: bytes | None = None                # the run's SecOC key (None: no authentication)
 
 
 class Latency:
@@ -88,13 +89,12 @@ class PlantProcess(Node):
         super().__init__(cfg)
         self.run_ = run = Run(scenario, vehicle)
         self.sensors = SensorCluster.for_run(run)
-        self.frames = PlantFrames()
+        self.frames = PlantFrames(cfg.key)
         self.sensor_period = min(c for _, _, c in self.frames.packer.messages())
         self.command_period = min(c for _, _, c in self.frames.parser.messages())
         self.sensor_every = int(round(self.sensor_period / run.h))
         self.echo_signal = {m.name: s.name for m in received("PLANT") for s in m.signals
                             if s.name.endswith("_SensorEcho")}
-        self.names = {fid: name for name, fid, _ in self.frames.parser.messages()}
         self.dynamics_id = frame_id(ECHOED_FRAME)
         self._warm()
         # the recorder's writer process starts before any real-time setup, so it does not inherit it
@@ -127,16 +127,20 @@ class PlantProcess(Node):
                 self.latency.on_send(self.frames.dyn_counter, time.monotonic())
             self.send(fid, data)
 
-    def feed(self, arrival: float, msg: can.Message, t: float) -> tuple[str | None, bool]:
-        """Feed one frame at plant time t: (message name, whether it answers the latest sensor cycle)."""
-        accepted = self.frames.feed(msg.arbitration_id, msg.data, t)
-        name = self.names.get(msg.arbitration_id)
-        echo = self.echo_signal.get(accepted)
-        if echo is None:
-            return name, True             # nothing to match (or a rejected frame): its arrival is enough
-        counter = int(self.frames.parser.values(accepted)[echo])
-        self.latency.on_echo(counter, arrival)
-        return name, counter == self.frames.dyn_counter
+    def feed(self, arrival: float, msg: can.Message, t: float) -> list[str]:
+        """Feed one frame at plant time t: the messages it made accepted (with SecOC, the cycle's commands come
+        with their authenticator) that answer the latest sensor cycle."""
+        answering = []
+        for accepted in self.frames.feed(msg.arbitration_id, msg.data, t):
+            echo = self.echo_signal.get(accepted)
+            if echo is None:
+                answering.append(accepted)      # nothing to match: its acceptance is enough
+                continue
+            counter = int(self.frames.parser.values(accepted)[echo])
+            self.latency.on_echo(counter, arrival)
+            if counter == self.frames.dyn_counter:
+                answering.append(accepted)
+        return answering
 
     # --- loops -----------------------------------------------------------------------------------------------
     def run_realtime(self) -> None:
@@ -160,7 +164,8 @@ class PlantProcess(Node):
     def run_lockstep(self) -> None:
         run = self.run_
         every = int(round(self.command_period / run.h))
-        expected = Schedule(self.frames.parser)     # the ECU's send grid, from the DBC cycle times it receives
+        # the ECU's send grid, from the DBC cycle times it receives (its authenticator only with a key)
+        expected = Schedule(self.frames.parser, exclude=() if self.frames.verifier else self.frames.auth_names)
         in_sync = True
         while not run.done and not self._ended():
             t = run.t
@@ -185,9 +190,7 @@ class PlantProcess(Node):
             item = self.rx.get(min(left, POLL_S))
             if item is None:
                 continue
-            name, answers = self.feed(item[0], item[1], t)
-            if answers:
-                due.discard(name)
+            due.difference_update(self.feed(item[0], item[1], t))
         return not due
 
     def _log(self, t: float, lateness_s: float | None, compute_s: float | None) -> None:
@@ -217,7 +220,8 @@ class PlantProcess(Node):
     # --- on the way out --------------------------------------------------------------------------------------
     def close(self, started: bool) -> None:
         if started:           # tells the ECU the run is over, before its sensor timeouts would
-            self.send(*self.frames.end_frame(self.run_.t))
+            for fid, data in self.frames.end_frames(self.run_.t):
+                self.send(fid, data)
         self.rx.close()
         self.bus.shutdown()
         self.log.health(self.run_.t, self.frames.parser.health, force=True)
@@ -242,5 +246,6 @@ class PlantProcess(Node):
                 "rolled_over_s": self.run_.rolled_over_s,
                 "rows": filled_rows(self.run_), "lag_s": self.lag_s, "timing": timing,
                 "end_to_end_s": stats(self.latency.values), "unanswered": self.latency.unanswered,
-                "health": self.frames.parser.health(), "tx_errors": self.tx_errors, "rx_errors": self.rx.errors,
+                "health": self.frames.health(), "auth": self.frames.auth_status(), "tx_errors": self.tx_errors,
+                "rx_errors": self.rx.errors,
                 "clamped": self.frames.packer.clamped, "rt_setup": self.rt_setup}

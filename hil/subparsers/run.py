@@ -26,6 +26,8 @@ def add_subparser(subparsers) -> None:
     r.add_argument("--fmvss-a", type=float, metavar="DEG", help="FMVSS 126's A (handwheel deg at 0.3 g, from the"
                    " slowly increasing steer): a sine with dwell then also has its lateral-displacement verdict")
     add_logging(r)
+    r.add_argument("--no-auth", action="store_true", help="no SecOC authentication of the frames (a device"
+                   " without it); the report says so")
     b = r.add_argument_group("over a bus (any --bus but inproc)")
     b.add_argument("--inject", action="append", metavar="ACTION:PROCESS@T",
                    help="process fault at plant time T: kill|term|stop:plant|ecu, restart:ecu (e.g. kill:ecu@1.5)")
@@ -48,7 +50,7 @@ def config(a) -> RunConfig:
                      sets=parse_sets(a.set), bus=a.bus, clock=a.clock, log=logging_choice(a), fmvss_a_deg=a.fmvss_a,
                      inject=tuple(a.inject or ()), baselines=a.baselines, hang_timeout_s=a.hang_timeout,
                      start_timeout_s=a.start_timeout, time_limit_s=a.time_limit, rt=a.rt, plant_cpu=a.plant_cpu,
-                     ecu_cpu=a.ecu_cpu, debug=a.debug)
+                     ecu_cpu=a.ecu_cpu, debug=a.debug, auth=not a.no_auth)
 
 
 def run_command(a) -> int:
@@ -64,7 +66,7 @@ def run_inproc(cfg: RunConfig) -> int:
     from ..runner import run_one
     setup = cfg.setup()
     t0 = time.perf_counter()
-    rep = run_one(setup, cfg.out, cfg.fmvss_a_deg, log=cfg.log).report
+    rep = run_one(setup, cfg.out, cfg.fmvss_a_deg, log=cfg.log, auth=cfg.auth).report
     print(f"{setup.scenario.name} on {setup.vehicle.name}, mode {cfg.mode}, in-process:"
           f" {time.perf_counter() - t0:.2f} s")
     print(json.dumps({k: v for k, v in rep.items() if k != "health"}, indent=2))

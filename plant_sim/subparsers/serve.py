@@ -27,5 +27,6 @@ def serve_command(a) -> int:
     scenario, vehicle = load_scenario(a.scenario, o.scenario), load_vehicle(a.vehicle, o.vehicle)
     node = NodeArgs.from_namespace(a)
     cfg = PlantConfig(bus=node.bus, clock=node.clock, out=node.make_out(), rt=node.rt, cpu=node.cpu,
-                      wait_start=node.wait_start, lockstep_wait_s=a.lockstep_wait, target=node.target)
+                      wait_start=node.wait_start, lockstep_wait_s=a.lockstep_wait, target=node.target,
+                      key=node.key())
     return PlantProcess(scenario, vehicle, cfg).run()

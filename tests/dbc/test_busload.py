@@ -105,13 +105,14 @@ def test_invalid_frames_raise():
 
 def test_dbc_bus_load_by_hand():
     db = load_database()
-    # 7 messages, all DLC 8 (135 bits worst case): six every 10 ms, ECU_Status every 20 ms
-    expected = (6 * 135 / 0.010 + 1 * 135 / 0.020) / 500_000
+    # 9 messages, all DLC 8 (135 bits worst case): eight every 10 ms (the two SecOC authenticators among them),
+    # ECU_Status every 20 ms
+    expected = (8 * 135 / 0.010 + 1 * 135 / 0.020) / 500_000
     load = dbc_bus_load(db)
     assert load["total"] < 0.40                      # the design limit, reported before the exact figure
     assert load["bitrate"] == 500_000
-    assert len(load["messages"]) == 7
-    assert load["total"] == pytest.approx(expected)  # 17.55 %
+    assert len(load["messages"]) == 9
+    assert load["total"] == pytest.approx(expected)  # 22.95 %
     assert load["messages"]["ECU_Status"]["load"] == pytest.approx(135 / 0.020 / 500_000)
     assert dbc_bus_load(db, bitrate=250_000)["total"] == pytest.approx(2 * expected)
 
@@ -124,6 +125,6 @@ def test_observed_load_of_one_second_schedule():
             for _ in range(round(1.0 / period)):
                 frames.append((*packer.encode(name, {}), False))
     observed = observed_bus_load(frames, 1.0, 500_000)
-    assert observed["frames"] == 6 * 100 + 50
+    assert observed["frames"] == 8 * 100 + 50
     assert observed["bits"] >= 650 * 111  # unstuffed length of an 8-byte frame
     assert observed["load"] <= dbc_bus_load()["total"]

@@ -25,8 +25,10 @@ EXPECTED = {
     "ESC_Dynamics": (0x0A1, 10, "PLANT", {"ECU", "HIL"}),
     "ESC_Driver": (0x0A2, 10, "PLANT", {"ECU", "HIL"}),
     "PLANT_SimTime": (0x0A3, 10, "PLANT", {"ECU", "HIL"}),
+    "PLANT_Auth": (0x0A4, 10, "PLANT", {"ECU", "HIL"}),
     "ECU_BrakeCmd": (0x120, 10, "ECU", {"PLANT", "HIL"}),
     "ECU_AfsCmd": (0x121, 10, "ECU", {"PLANT", "HIL"}),
+    "ECU_Auth": (0x122, 10, "ECU", {"PLANT", "HIL"}),
     "ECU_Status": (0x130, 20, "ECU", {"PLANT", "HIL"}),
 }
 SENDER = {name: spec[2] for name, spec in EXPECTED.items()}
@@ -405,8 +407,8 @@ def test_speed_per_frame():
 
 def test_rx_filters_are_what_the_dbc_says_each_node_receives():
     ids = {node: {f["can_id"] for f in rx_filters(node)} for node in ("ECU", "PLANT")}
-    assert ids["ECU"] == {0x0A0, 0x0A1, 0x0A2, 0x0A3}
-    assert ids["PLANT"] == {0x120, 0x121, 0x130}
+    assert ids["ECU"] == {0x0A0, 0x0A1, 0x0A2, 0x0A3, 0x0A4}
+    assert ids["PLANT"] == {0x120, 0x121, 0x122, 0x130}
     assert all(f["can_mask"] == 0x7FF and not f["extended"] for f in rx_filters("ECU"))
 
 

@@ -36,11 +36,12 @@ def test_quality_signals_are_sent_all_valid_and_checked():
 def test_every_signal_a_node_sends_is_in_its_table():
     """Nothing a node sends is left at the codec's default by a forgotten link (E2E signals aside)."""
     from dbc.codec import load_database
+    from dbc.secoc import COVERS_ATTRIBUTE
     from dbc.wire import quality_signals
     for node, wire in (("PLANT", PLANT_WIRE), ("ECU", ECU_WIRE)):
         for m in load_database().messages:
-            if node not in m.senders:
-                continue
+            if node not in m.senders or COVERS_ATTRIBUTE in m.dbc.attributes:
+                continue                # an authenticator's payload is dbc.secoc's
             linked = set(wire.signals(m.name))
             skip = {f"{m.name}_CRC", f"{m.name}_Counter", *quality_signals(m)}
             missing = {s.name for s in m.signals} - linked - skip

@@ -38,7 +38,7 @@ def start_ecu(spec: str, out) -> subprocess.Popen:
     write_for(load_vehicle("sedan"), out / "ecu_vehicle.toml")
     argv = [sys.executable, "-m", "ecu", "--bus", spec, "--mode", "integrated", "--vehicle-model",
             str(out / "ecu_vehicle.toml"), "--clock", "realtime", "--phase", "0.001", "--out", str(out),
-            "--wait-start"]
+            "--wait-start", "--no-auth"]          # the scripted plant below has no key
     proc = subprocess.Popen(argv, cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     for line in proc.stdout:
         if line.strip() == "READY":
@@ -54,7 +54,8 @@ def play_plant(bus: can.BusABC, t0: float) -> list[float]:
         k = rk.wait()
         t = round(k * 0.01, 3)
         if t >= END_AT:
-            bus.send(msg(*frames.end_frame(t)))
+            for frame in frames.end_frames(t):
+                bus.send(msg(*frame))
             return sent
         if GAP[0] <= t < GAP[1]:
             continue                 # silent: no frame encoded, so the counters go on where they stopped

@@ -53,7 +53,8 @@ def test_bus_log_is_candump_for_cantools_and_can_player(udp_spec, tmp_path):
     assert_health(load(tmp_path)[0], plant={"overruns": 0}, ecu={"overruns": 0})
     text = (tmp_path / "bus.log").read_text()
     lines = text.splitlines()
-    assert len(lines) == 30 * 4 + 1 + 30 * 2 + 15       # sensor sets, the last time frame, commands, status
+    # sensor sets with their authenticator, the last time frame with its own, commands with theirs, status
+    assert len(lines) == 30 * 5 + 2 + 30 * 3 + 15
     decoded = subprocess.run([sys.executable, "-m", "cantools", "decode", "dbc/chassis.dbc"], input=text,
                              cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert decoded.returncode == 0, decoded.stderr
@@ -81,8 +82,8 @@ def test_realtime_over_udp_within_10_percent_of_inproc(udp_spec, tmp_path):
             assert abs(got - want) <= KPI_TOLERANCE * abs(want) + 1e-6, (key, got, want, log)
     # a process the host stalls past the timeout is a real timeout to its receivers: allowed per gap on the bus
     p, e = stalls(tmp_path / "bus", PLANT_ID), stalls(tmp_path / "bus", ECU_ID)
-    assert_health(rep, plant={"rx_timeouts": (0, 3 * e)}, ecu={"rx_timeouts": (0, 4 * p)},
-                  observer={"rx_timeouts": (0, 4 * p + 3 * e)})
+    assert_health(rep, plant={"rx_timeouts": (0, 4 * e)}, ecu={"rx_timeouts": (0, 5 * p)},
+                  observer={"rx_timeouts": (0, 5 * p + 4 * e)})
     check_timing(tim)
     assert "figure (ms)" in log and "bus load at 500 kbit/s" in log
     # the recording holds every plant step's and every ECU cycle's timing next to the 100 Hz samples
@@ -116,7 +117,7 @@ def check_timing(tim: dict) -> None:
         m = tim["messages"][name]
         assert m["frames_lost"] == 0 and abs(m["mean_period_s"] - 0.01) < 0.002, (name, m)
     bus = tim["bus_load"]
-    assert 0.15 < bus["dbc_worst_case"] < 0.2
+    assert 0.2 < bus["dbc_worst_case"] < 0.25                 # 22.95 %, the authenticators included
     assert 0.5 * bus["dbc_worst_case"] < bus["observed"] < bus["dbc_worst_case"]
     for name in ("deadline_loop_10ms", "deadline_loop_1ms", "pingpong"):
         assert tim["baselines"][name]["p50_s"] > 0, name
@@ -156,12 +157,12 @@ def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_contro
     assert len({s for p in ("plant", "ecu", "ecu_2", "hil") for s in stores(out / f"{p}.rrd")
                 if s[0] == "recording"}) == 1
     plant = rep["health"]["plant"]
-    assert all(plant[f"{m}.timeouts"] == 1 for m in ("ECU_BrakeCmd", "ECU_AfsCmd", "ECU_Status"))
+    assert all(plant[f"{m}.timeouts"] == 1 for m in ("ECU_BrakeCmd", "ECU_AfsCmd", "ECU_Auth", "ECU_Status"))
     # the new ECU's counters start again: at most one jump per message, resynchronised on
     p, e = stalls(out, PLANT_ID), stalls(out, ECU_ID)      # e counts the kill's gap too
-    jumps = {"counter_jumps": (0, 3), "frames_lost": (0, 3 * 15), "wrong_sequence": (0, 3)}
-    assert_health(rep, plant={"rx_timeouts": (3, 3 * e), **jumps}, ecu={"rx_timeouts": (0, 4 * p)},
-                  observer={"rx_timeouts": (3, 4 * p + 3 * e), **jumps})
+    jumps = {"counter_jumps": (0, 4), "frames_lost": (0, 4 * 15), "wrong_sequence": (0, 4)}   # 4 messages
+    assert_health(rep, plant={"rx_timeouts": (4, 4 * e), **jumps}, ecu={"rx_timeouts": (0, 5 * p)},
+                  observer={"rx_timeouts": (4, 5 * p + 4 * e), **jumps})
 
 
 def test_killed_plant_ecu_reports_the_timeout_and_exits_cleanly(udp_spec, tmp_path):
@@ -174,7 +175,7 @@ def test_killed_plant_ecu_reports_the_timeout_and_exits_cleanly(udp_spec, tmp_pa
     status = json.loads((tmp_path / "ecu.json").read_text())
     assert status["exit"] == "stopped (SIGTERM)" and status["faults_at_exit"]["timeout"]
     p, e = stalls(tmp_path, PLANT_ID), stalls(tmp_path, ECU_ID)
-    for m in ("ESC_WheelSpeeds", "ESC_Dynamics", "ESC_Driver", "PLANT_SimTime"):    # once, plus host stalls
+    for m in ("ESC_WheelSpeeds", "ESC_Dynamics", "ESC_Driver", "PLANT_SimTime", "PLANT_Auth"):   # once + stalls
         assert 1 <= status["health"][f"{m}.timeouts"] <= 1 + p, (m, status["health"])
     rows = ecu_rows(tmp_path)
     assert rows["fault_timeout"][-1] and rows["afs_cmd_rad"][-1] == 0.0
@@ -183,8 +184,8 @@ def test_killed_plant_ecu_reports_the_timeout_and_exits_cleanly(udp_spec, tmp_pa
     assert rep["kpi"] is not None
     assert rep["fmvss126"] is None and "before COS" in rep["fmvss126_error"]     # cut short at 1 s
     assert not (tmp_path / "plant.json").exists()
-    assert_health(rep, absent=("plant",), ecu={"rx_timeouts": (4, 4 + 4 * p)},
-                  observer={"rx_timeouts": (0, 4 + 4 * p + 3 * e)})
+    assert_health(rep, absent=("plant",), ecu={"rx_timeouts": (5, 5 + 5 * p)},
+                  observer={"rx_timeouts": (0, 5 + 5 * p + 4 * e)})
 
 
 def test_hung_ecu_is_killed_and_the_driver_brakes_alone(udp_spec, tmp_path):
@@ -205,8 +206,8 @@ def test_hung_ecu_is_killed_and_the_driver_brakes_alone(udp_spec, tmp_path):
         assert np.all(c[f"brake_request_{w}_pa"][late] == 0.0)
         assert np.all(c[f"brake_pressure_{w}_pa"][braking] > 0.8 * c["pedal_pressure_pa"][braking])
     p, e = stalls(tmp_path, PLANT_ID), stalls(tmp_path, ECU_ID)
-    assert_health(rep, absent=("ecu",), plant={"rx_timeouts": (3, 3 + 3 * e)},
-                  observer={"rx_timeouts": (3, 3 + 4 * p + 3 * e)})
+    assert_health(rep, absent=("ecu",), plant={"rx_timeouts": (4, 4 + 4 * e)},
+                  observer={"rx_timeouts": (4, 4 + 5 * p + 4 * e)})
 
 
 def test_sigterm_on_the_harness_stops_both_and_leaves_complete_files(udp_spec, tmp_path):
@@ -236,5 +237,5 @@ def test_sigterm_on_the_harness_stops_both_and_leaves_complete_files(udp_spec, t
     assert ecu_rows(tmp_path)["time_s"].size > 50
     assert (tmp_path / "bus.log").stat().st_size > 0 and tim["messages"]["ESC_Dynamics"]["frames"] > 50
     p, e = stalls(tmp_path, PLANT_ID), stalls(tmp_path, ECU_ID)
-    assert_health(rep, plant={"rx_timeouts": (0, 3 * e)}, ecu={"rx_timeouts": (0, 4 * p)},
-                  observer={"rx_timeouts": (0, 4 * p + 3 * e)})
+    assert_health(rep, plant={"rx_timeouts": (0, 4 * e)}, ecu={"rx_timeouts": (0, 5 * p)},
+                  observer={"rx_timeouts": (0, 5 * p + 4 * e)})

@@ -92,4 +92,4 @@ def test_killed_ecu_over_vcan0_plant_goes_on_under_the_driver(tmp_path, env):
     assert all(np.all(c[f"brake_request_{w}_pa"][late] == 0.0) for w in ("fl", "fr", "rl", "rr"))
     assert np.any(np.diff(c["handwheel_rad"][late]) != 0)           # the driver steers on
     assert tim["counters"]["plant"]["missed_periods"] > 50
-    assert_health(rep, absent=("ecu",), plant={"rx_timeouts": 3}, observer={"rx_timeouts": 3})
+    assert_health(rep, absent=("ecu",), plant={"rx_timeouts": 4}, observer={"rx_timeouts": 4})

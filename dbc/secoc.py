@@ -1,0 +1,216 @@
+"""SecOC-style authentication of each node's frames (after AUTOSAR SecOC), on classic CAN: one authenticator frame
+per sender per cycle, sent after the frames it covers.
+
+The DBC declares it: a message with the attribute `SecOCCovers` (PLANT_Auth, ECU_Auth) is its sender's
+authenticator and lists the messages it covers. Its payload: `Covered` (bit i: the i-th listed message is covered
+this cycle), `Freshness` (the low 16 bits of the sender's freshness value) and `Mac`, the first 32 bits of
+AES-128-CMAC (the `cryptography` package) over
+
+    authenticator frame ID (2 bytes) | full freshness value (8 bytes) | per covered frame: ID (4), length (1), data
+
+all big-endian. The freshness value is the sender's cycle index, round(t / cycle), made strictly increasing, so a
+restarted node resumes above what it sent before and no clock has to be shared. A receiver holds the covered frames
+until their authenticator arrives and acts on them only if it verifies (it tries each combination of the frames it
+holds, newest first, so a forged frame among them does not cost the genuine ones); the freshness value must lie
+above the last accepted one by at most WINDOW cycles (a replay is not above it). E2E (CRC, counter) stays on every
+frame: it is for random faults, the MAC for attackers. Keys: 128 bits, one per run, in a file of mode 0600.
+"""
+from __future__ import annotations
+
+import hmac
+import itertools
+import os
+import stat
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+from cryptography.hazmat.primitives.ciphers import algorithms
+from cryptography.hazmat.primitives.cmac import CMAC
+
+KEY_BYTES = 16
+MAC_BYTES = 4                   # truncated MAC on the wire (SecOC asks for at least 24 bits)
+FRESHNESS_BITS = 16             # truncated freshness value on the wire
+WINDOW = 1000                   # cycles a freshness value may lie ahead of the last accepted one (10 s)
+HELD_PER_MESSAGE = 4            # frames of one message held until their authenticator (the newest)
+MAX_TRIES = 16                  # combinations of held frames tried against one authenticator
+COVERS_ATTRIBUTE = "SecOCCovers"
+AUTH_ON = "SecOC: AES-128-CMAC truncated to 32 bits, 16-bit freshness, one authenticator per sender per cycle"
+AUTH_OFF = "off (--no-auth): frames are not authenticated"
+COUNTERS = ("auth_accepted", "auth_failed", "auth_stale", "auth_missing_frames", "unauthenticated_dropped")
+
+
+# --- keys ---------------------------------------------------------------------------------------------------------
+
+def generate_key(path: str | Path) -> Path:
+    """A fresh random 128-bit key, written as hex into a new file of mode 0600 (an existing file is an error)."""
+    path = Path(path)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        raise ValueError(f"key file {path}: exists already (a run's key is new)") from None
+    with os.fdopen(fd, "w") as f:
+        f.write(os.urandom(KEY_BYTES).hex() + "\n")
+    return path
+
+
+def load_key(path: str | Path) -> bytes:
+    """The key in `path` (32 hex digits); a file others may read is refused."""
+    path = Path(path)
+    try:
+        mode = path.stat().st_mode
+        text = path.read_text().strip()
+    except OSError as e:
+        raise ValueError(f"key file {path}: {e.strerror or e}") from None
+    if mode & (stat.S_IRWXG | stat.S_IRWXO):
+        raise ValueError(f"key file {path}: readable by others (mode {stat.S_IMODE(mode):o}); it must be 0600")
+    try:
+        key = bytes.fromhex(text)
+    except ValueError:
+        key = b""
+    if len(key) != KEY_BYTES:
+        raise ValueError(f"key file {path}: expected {2 * KEY_BYTES} hex digits (a 128-bit key)")
+    return key
+
+
+# --- the MAC ------------------------------------------------------------------------------------------------------
+
+def mac(key: bytes, auth_id: int, freshness: int, frames) -> bytes:
+    """The truncated MAC of `frames` ((frame ID, data) in their covered order) at `freshness`."""
+    c = CMAC(algorithms.AES(key))
+    c.update(struct.pack(">HQ", auth_id, freshness))
+    for fid, data in frames:
+        c.update(struct.pack(">IB", fid, len(data)))
+        c.update(data)
+    return c.finalize()[:MAC_BYTES]
+
+
+@dataclass(frozen=True)
+class AuthSpec:
+    """A sender's authenticator message, from the DBC."""
+    name: str
+    frame_id: int
+    cycle_s: float
+    covers: tuple[str, ...]
+    cover_ids: tuple[int, ...]
+    sender: str
+
+    def signal(self, what: str) -> str:
+        return f"{self.name}_{what}"
+
+
+def auth_specs(db) -> dict[str, AuthSpec]:
+    """Every authenticator in the DBC by its sender."""
+    out = {}
+    for m in db.messages:
+        attr = m.dbc.attributes.get(COVERS_ATTRIBUTE) if m.dbc else None
+        if attr is None or not attr.value:
+            continue
+        covers = tuple(n.strip() for n in attr.value.split(","))
+        ids = tuple(db.get_message_by_name(n).frame_id for n in covers)
+        for n in covers:
+            if db.get_message_by_name(n).senders != m.senders:
+                raise ValueError(f"{m.name}: covers {n}, which another node sends")
+        out[m.senders[0]] = AuthSpec(m.name, m.frame_id, m.cycle_time / 1000.0, covers, ids, m.senders[0])
+    return out
+
+
+class Signer:
+    """A sender's authenticator for each cycle's frames (encoded by the sender's Packer, E2E included)."""
+
+    def __init__(self, key: bytes, spec: AuthSpec, packer):
+        self.key, self.spec, self.packer = key, spec, packer
+        self.freshness = -1
+
+    def sign(self, frames: list[tuple[int, bytes]], t: float) -> tuple[int, bytes]:
+        spec = self.spec
+        self.freshness = max(round(t / spec.cycle_s), self.freshness + 1)
+        ids = [fid for fid, _ in frames]
+        covered = [(fid, data) for fid, data in frames if fid in spec.cover_ids]
+        order = sorted(covered, key=lambda f: spec.cover_ids.index(f[0]))
+        mask = sum(1 << spec.cover_ids.index(fid) for fid, _ in order)
+        if len(set(ids)) != len(ids):
+            raise ValueError(f"{spec.name}: one authenticator covers one frame per message")
+        tag = mac(self.key, spec.frame_id, self.freshness, order)
+        return self.packer.encode(spec.name, {
+            spec.signal("Covered"): mask, spec.signal("Freshness"): self.freshness % (1 << FRESHNESS_BITS),
+            spec.signal("Mac"): int.from_bytes(tag, "big")})
+
+
+class Verifier:
+    """A receiver's check of one sender's frames: holds the covered frames until their authenticator, and lets
+    through only those it verifies (frames of other messages pass as they are)."""
+
+    def __init__(self, key: bytes, spec: AuthSpec, db):
+        self.key, self.spec = key, spec
+        self.message = db.get_message_by_name(spec.name)
+        self.held: dict[int, list[tuple[bytes, float]]] = {fid: [] for fid in spec.cover_ids}
+        self.last: int | None = None
+        self.stats = dict.fromkeys(COUNTERS, 0)
+        self.first_failure_s: float | None = None
+
+    def admit(self, fid: int, data: bytes, t: float) -> list[tuple[int, bytes, float]]:
+        """The frames to act on now, (ID, data, arrival time), in their covered order, the authenticator last."""
+        held = self.held.get(fid)
+        if held is not None:
+            held.append((bytes(data), t))
+            if len(held) > HELD_PER_MESSAGE:
+                del held[0]
+                self.stats["unauthenticated_dropped"] += 1
+            return []
+        if fid != self.spec.frame_id:
+            return [(fid, data, t)]
+        frames = self._verify(data, t)
+        return [*frames, (fid, data, t)] if frames is not None else []
+
+    def _verify(self, data: bytes, t: float) -> list | None:
+        spec = self.spec
+        try:
+            v = self.message.decode(bytes(data), decode_choices=False, scaling=False)
+        except Exception:                            # a malformed authenticator: like a wrong MAC
+            return self._fail("auth_failed", t)
+        fresh = self._freshness(int(v[spec.signal("Freshness")]), t)
+        if self.last is not None and not 0 < fresh - self.last <= WINDOW:
+            return self._fail("auth_stale", t)
+        mask = int(v[spec.signal("Covered")])
+        ids = [fid for i, fid in enumerate(spec.cover_ids) if mask >> i & 1]
+        if any(not self.held[fid] for fid in ids):
+            return self._fail("auth_missing_frames", t)
+        tag = int(v[spec.signal("Mac")]).to_bytes(MAC_BYTES, "big")
+        choices = [list(reversed(self.held[fid])) for fid in ids]
+        for combo in itertools.islice(itertools.product(*choices), MAX_TRIES):
+            if hmac.compare_digest(mac(self.key, spec.frame_id, fresh, zip(ids, (d for d, _ in combo))), tag):
+                self.last = fresh
+                self.stats["auth_accepted"] += 1
+                self.stats["unauthenticated_dropped"] -= len(ids)      # the accepted ones are not dropped
+                self._drop_held()
+                return [(fid, d, ta) for fid, (d, ta) in zip(ids, combo)]
+        return self._fail("auth_failed", t)
+
+    def _freshness(self, low: int, t: float) -> int:
+        """The full value whose low bits are `low`, nearest above the last accepted one (before the first: nearest
+        to the receiver's own cycle index)."""
+        span = 1 << FRESHNESS_BITS
+        ref = self.last + 1 if self.last is not None else round(t / self.spec.cycle_s)
+        value = ref - (ref % span) + low
+        if self.last is not None:
+            while value <= self.last:
+                value += span
+        elif value - ref > span // 2:
+            value -= span
+        elif ref - value > span // 2:
+            value += span
+        return value
+
+    def _fail(self, counter: str, t: float) -> None:
+        self.stats[counter] += 1
+        if self.first_failure_s is None:
+            self.first_failure_s = t
+        self._drop_held()
+        return None
+
+    def _drop_held(self) -> None:
+        for frames in self.held.values():
+            self.stats["unauthenticated_dropped"] += len(frames)
+            frames.clear()
+
