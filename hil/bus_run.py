@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from common.timeouts import start_timeout
 from dbc.secoc import AUTH_OFF, AUTH_ON, generate_key
 from ecu.vehicle_model import VehicleModel
 from node.args import make_dir
@@ -147,7 +148,8 @@ class BusRun:
         self.plant = Child("plant", self.plant_argv(), self.out / "plant.log")
         self.spawn_ecu()
         children = [self.plant, self.ecu]
-        limit = time.monotonic() + self.cfg.start_timeout_s
+        wait = start_timeout(self.cfg.start_timeout_s)
+        limit = time.monotonic() + wait
         while not all(c.ready.is_set() for c in children):
             if guard.reason:
                 self.outcome = f"interrupted ({guard.reason}) before the start"
@@ -155,7 +157,7 @@ class BusRun:
             dead = [c for c in children if not c.alive()]
             if dead or time.monotonic() > limit:
                 why = (f"{dead[0].name} exited with code {dead[0].returncode()} before it was ready" if dead
-                       else f"not ready within {self.cfg.start_timeout_s:g} s")
+                       else f"not ready within {wait:g} s")
                 self.outcome = f"failed to start: {why}"
                 return False
             time.sleep(POLL_S)

@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from common.timeouts import ENV, start_timeout
+
 from .ring import RingWriter
 
 APP_ID = "chassis_hil"
@@ -127,9 +129,10 @@ class Recorder:
                                       stdout=subprocess.PIPE, start_new_session=True)
         self._broken = False
         self._send(("open", {**opened, "flush_s": flush_s}))
-        if not self._wait_ok(START_TIMEOUT_S):
-            raise RuntimeError(f"rrlog: the {self.process} log writer did not start"
-                               f" (exit code {self._proc.poll()})")
+        limit = start_timeout(START_TIMEOUT_S)
+        if not self._wait_ok(limit):
+            raise RuntimeError(f"rrlog: the {self.process} log writer did not start within {limit:g} s"
+                               f" (exit code {self._proc.poll()}; {ENV} scales the wait)")
         atexit.register(self.close)
 
     def _send(self, msg: tuple) -> None:
@@ -189,12 +192,12 @@ class Recorder:
         else:
             self._send(("document", entity, text))
 
-    def sync(self, timeout_s: float = START_TIMEOUT_S) -> None:
+    def sync(self, timeout_s: float | None = None) -> None:
         """Wait until the writer has taken everything sent so far (tables set up, rows drained). Call it once
         before a loop starts, so that the writer's start-up work is not done while the loop runs."""
         if self._proc is not None and not self._broken:
             self._send(("sync",))
-            if not self._broken and not self._wait_ok(timeout_s):
+            if not self._broken and not self._wait_ok(timeout_s or start_timeout(START_TIMEOUT_S)):
                 self._gone()
 
     def close(self, timeout_s: float = 30.0) -> None:

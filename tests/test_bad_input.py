@@ -59,3 +59,15 @@ def test_the_command_line_says_it_in_one_line(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and p.stderr.strip().count("\n") == 0
     assert f"--out {f}: exists and is not a directory" in p.stderr
+
+
+def test_start_up_waits_scale_with_the_machine(monkeypatch):
+    from common.timeouts import ENV, start_timeout
+    monkeypatch.delenv(ENV, raising=False)
+    assert start_timeout(60.0) == 60.0
+    monkeypatch.setenv(ENV, "10")
+    assert start_timeout(60.0) == 600.0
+    for bad in ("0.5", "fast", "inf"):
+        monkeypatch.setenv(ENV, bad)
+        with pytest.raises(ValueError, match=ENV):
+            start_timeout(1.0)

@@ -24,14 +24,15 @@ SCRIPT = ROOT / "tools" / "vcan-vm" / "run-in-vcan-vm"
 TIMEOUT_S = 1200
 # Numba settings follow the tests into the VM when the caller set them; HIL_NUMBA_SEED names the plant's kernels
 # compiled here for a generic CPU (tests/hil_support.py), so the VM loads them instead of compiling for minutes.
-PASS_ENV = "NUMBA_CACHE_DIR NUMBA_CPU_NAME NUMBA_CPU_FEATURES HIL_NUMBA_SEED"
+PASS_ENV = "NUMBA_CACHE_DIR NUMBA_CPU_NAME NUMBA_CPU_FEATURES HIL_NUMBA_SEED HIL_TIMEOUT_SCALE"
+VM_SLOWDOWN = 10            # the emulated VM runs about this much slower: its start-up waits scale with it
 COMMAND = [sys.executable, "-m", "pytest", "-q", "-m", "vcan", "-p", "no:xdist",
            "-p", "no:cacheprovider", str(Path(__file__).parent.relative_to(ROOT))]
 
 
 def run_in_vm(command: list[str]) -> tuple[int, str]:
     """Exit status and output of ``command`` in the VM; kills the VM on timeout."""
-    env = {**os.environ, "HIL_NUMBA_SEED": str(seed_numba_cache()),
+    env = {**os.environ, "HIL_NUMBA_SEED": str(seed_numba_cache()), "HIL_TIMEOUT_SCALE": str(VM_SLOWDOWN),
            "VCAN_VM_ENV": f"{os.environ.get('VCAN_VM_ENV', '')} {PASS_ENV}".strip()}
     proc = subprocess.Popen([str(SCRIPT), *command], cwd=ROOT, env=env, stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
