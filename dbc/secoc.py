@@ -214,3 +214,37 @@ class Verifier:
             self.stats["unauthenticated_dropped"] += len(frames)
             frames.clear()
 
+
+
+class Endpoint:
+    """One node's side of SecOC over its codec: its frames signed, its peer's verified before the parser sees them
+    (without a key both pass as they are)."""
+
+    def __init__(self, node: str, peer: str, key: bytes | None, packer, parser, db):
+        specs = auth_specs(db)
+        self.parser = parser
+        self.auth_names = {s.name for s in specs.values()}
+        self.signer = Signer(key, specs[node], packer) if key is not None else None
+        self.verifier = Verifier(key, specs[peer], db) if key is not None else None
+        self.trigger_id = specs[peer].frame_id if key is not None else None   # the last frame of a peer's cycle
+
+    def signed(self, frames: list[tuple[int, bytes]], t: float) -> list[tuple[int, bytes]]:
+        """The frames followed by their authenticator (without a key: as they are)."""
+        return frames + [self.signer.sign(frames, t)] if self.signer is not None and frames else frames
+
+    def feed(self, fid: int, data: bytes, t: float) -> list[str]:
+        """The names of the messages this frame's arrival makes accepted (authenticated, E2E-checked): none while a
+        covered frame waits for its authenticator, the covered ones and the authenticator when it verifies."""
+        if self.verifier is None:
+            name = self.parser.feed(fid, data, t)
+            return [name] if name is not None else []
+        return [n for f, d, ta in self.verifier.admit(fid, data, t) if (n := self.parser.feed(f, d, ta)) is not None]
+
+    def health(self) -> dict:
+        """The parser's counters and, with a key, the verifier's (COUNTERS)."""
+        return {**self.parser.health(), **(self.verifier.stats if self.verifier else {})}
+
+    def status(self) -> dict:
+        """Whether frames are authenticated, and when the first one failed (None: never)."""
+        v = self.verifier
+        return {"on": v is not None, "first_failure_s": v.first_failure_s if v else None}

@@ -12,7 +12,7 @@ import math
 from common.wheels import WHEELS
 from dbc.codec import Packer, Parser, load_database
 from dbc.schedule import Schedule
-from dbc.secoc import Signer, Verifier, auth_specs
+from dbc.secoc import Endpoint
 from dbc.wire import ECHOED_FRAME
 
 from .modes import mode_index
@@ -30,30 +30,13 @@ class EcuFrames:
         self.mode_index = mode_index(mode)
         self.packer = Packer("ECU")
         self.parser = Parser("ECU")
-        specs = auth_specs(load_database())
-        self.auth_names = {s.name for s in specs.values()}
-        self.schedule = Schedule(self.packer, exclude=self.auth_names)
-        self.signer = Signer(key, specs["ECU"], self.packer) if key is not None else None
-        self.verifier = Verifier(key, specs["PLANT"], load_database()) if key is not None else None
-        self.trigger_id = specs["PLANT"].frame_id if key is not None else None     # a cycle's last frame
+        self.auth = Endpoint("ECU", "PLANT", key, self.packer, self.parser, load_database())
+        self.schedule = Schedule(self.packer, exclude=self.auth.auth_names)
         self._errors_seen = 0
 
     def feed(self, arbitration_id: int, data: bytes, t: float) -> list[str]:
-        """The names of the messages accepted by this frame's arrival (see PlantFrames.feed)."""
-        if self.verifier is None:
-            name = self.parser.feed(arbitration_id, data, t)
-            return [name] if name is not None else []
-        return [n for fid, d, ta in self.verifier.admit(arbitration_id, data, t)
-                if (n := self.parser.feed(fid, d, ta)) is not None]
-
-    def health(self) -> dict:
-        """The parser's counters and, with SecOC, the verifier's (dbc.secoc.COUNTERS)."""
-        return {**self.parser.health(), **(self.verifier.stats if self.verifier else {})}
-
-    def auth_status(self) -> dict:
-        """Whether frames are authenticated, and when the first one failed (None: never)."""
-        v = self.verifier
-        return {"on": v is not None, "first_failure_s": v.first_failure_s if v else None}
+        """The messages this frame makes accepted (dbc.secoc.Endpoint.feed)."""
+        return self.auth.feed(arbitration_id, data, t)
 
     def _new_errors(self) -> bool:
         total = self.parser.total(*ERROR_COUNTERS)
@@ -91,5 +74,4 @@ class EcuFrames:
 
     def command_frames(self, o: Outputs, t: float) -> list[tuple[int, bytes]]:
         """The frames due at t, followed by their authenticator."""
-        frames = [self.packer.encode(n, self.values(n, o)) for n in self.schedule.due(t)]
-        return frames + [self.signer.sign(frames, t)] if self.signer is not None and frames else frames
+        return self.auth.signed([self.packer.encode(n, self.values(n, o)) for n in self.schedule.due(t)], t)

@@ -182,7 +182,7 @@ class EcuProcess(Node):
             _, msg = item
             pending.append(msg)
             # a cycle ends with the time frame, or with SecOC with its authenticator after it
-            if msg.arbitration_id != (self.frames.trigger_id or self.time_id):
+            if msg.arbitration_id != (self.frames.auth.trigger_id or self.time_id):
                 continue
             # in lock-step the time frame's own time is the time the cycle's frames are fed at
             time_msg = next((m for m in reversed(pending) if m.arbitration_id == self.time_id), None)
@@ -224,7 +224,7 @@ class EcuProcess(Node):
         return {"node": "ECU", "bus": self.description, "clock": self.cfg.clock, "mode": self.cfg.mode,
                 "t0": self.t0, "exit": self.exit, "rows": self.rows.rows if self.rows else 0,
                 "core_steps": self.steps, "held_cycles": self.held, "catch_up_cycles": self.catch_ups,
-                "timing": timing, "health": self.frames.health(), "auth": self.frames.auth_status(),
+                "timing": timing, "health": self.frames.auth.health(), "auth": self.frames.auth.status(),
                 "tx_errors": self.tx_errors,
                 "rx_errors": self.rx.errors, "faults_at_exit": faults, "rt_setup": self.rt_setup}
 

@@ -60,5 +60,5 @@ def run_inproc(scenario: Scenario, vehicle: Vehicle, mode: str, vm: VehicleModel
             raise RunTimeLimit(f"over its time limit at t = {run.t:.2f} s of {scenario.duration_s:g} s")
     for fid, data in plant.end_frames(run.t):      # as over a bus: the plant says it finished
         ecu.feed(fid, data, run.t)
-    loop.health = {"ecu": ecu.health(), "plant": plant.health()}
+    loop.health = {"ecu": ecu.auth.health(), "plant": plant.auth.health()}
     return loop

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dbc.codec import Packer, Parser, load_database
 from dbc.schedule import Schedule
-from dbc.secoc import Signer, Verifier, auth_specs
+from dbc.secoc import Endpoint
 from dbc.wire import ECHOED_FRAME, TIME_FRAME
 
 from . import layout as L
@@ -25,11 +25,8 @@ class PlantFrames:
         once authenticated; None: neither (a device without SecOC)."""
         self.packer = Packer("PLANT")
         self.parser = Parser("PLANT")
-        specs = auth_specs(load_database())
-        self.auth_names = {s.name for s in specs.values()}
-        self.schedule = Schedule(self.packer, exclude=self.auth_names)
-        self.signer = Signer(key, specs["PLANT"], self.packer) if key is not None else None
-        self.verifier = Verifier(key, specs["ECU"], load_database()) if key is not None else None
+        self.auth = Endpoint("PLANT", "ECU", key, self.packer, self.parser, load_database())
+        self.schedule = Schedule(self.packer, exclude=self.auth.auth_names)
         self.dyn_counter: int | None = None
         self.commands = [m for m in WIRE.messages() if m in {n for n, _, _ in self.parser.messages()}]
 
@@ -50,34 +47,16 @@ class PlantFrames:
             if name == ECHOED_FRAME:
                 self.dyn_counter = data[1] & 0x0F
             out.append((fid, data))
-        return self.signed(out, t)
-
-    def signed(self, frames: list[tuple[int, bytes]], t: float) -> list[tuple[int, bytes]]:
-        """The frames followed by their authenticator (without a key: as they are)."""
-        return frames + [self.signer.sign(frames, t)] if self.signer is not None and frames else frames
+        return self.auth.signed(out, t)
 
     def end_frames(self, t: float) -> list[tuple[int, bytes]]:
         """The time frame that tells the receivers the run is over (and its authenticator)."""
-        return self.signed([self.packer.encode(TIME_FRAME, WIRE.encode(TIME_FRAME, {"sim_time": t, "running": 0}))],
-                           t)
+        frame = self.packer.encode(TIME_FRAME, WIRE.encode(TIME_FRAME, {"sim_time": t, "running": 0}))
+        return self.auth.signed([frame], t)
 
     def feed(self, arbitration_id: int, data: bytes, t: float) -> list[str]:
-        """The names of the messages accepted (authenticated, E2E-checked) by this frame's arrival: none while a
-        covered frame waits for its authenticator, the covered ones and the authenticator when it verifies."""
-        if self.verifier is None:
-            name = self.parser.feed(arbitration_id, data, t)
-            return [name] if name is not None else []
-        return [n for fid, d, ta in self.verifier.admit(arbitration_id, data, t)
-                if (n := self.parser.feed(fid, d, ta)) is not None]
-
-    def health(self) -> dict:
-        """The parser's counters and, with SecOC, the verifier's (dbc.secoc.COUNTERS)."""
-        return {**self.parser.health(), **(self.verifier.stats if self.verifier else {})}
-
-    def auth_status(self) -> dict:
-        """Whether frames are authenticated, and when the first one failed (None: never)."""
-        v = self.verifier
-        return {"on": v is not None, "first_failure_s": v.first_failure_s if v else None}
+        """The messages this frame makes accepted (dbc.secoc.Endpoint.feed)."""
+        return self.auth.feed(arbitration_id, data, t)
 
     def apply_requests(self, u, t: float) -> None:
         """The latest commands valid at t into the plant's inputs u (SI); a missing command's inputs get their

@@ -165,7 +165,8 @@ class PlantProcess(Node):
         run = self.run_
         every = int(round(self.command_period / run.h))
         # the ECU's send grid, from the DBC cycle times it receives (its authenticator only with a key)
-        expected = Schedule(self.frames.parser, exclude=() if self.frames.verifier else self.frames.auth_names)
+        auth = self.frames.auth
+        expected = Schedule(self.frames.parser, exclude=() if auth.verifier else auth.auth_names)
         in_sync = True
         while not run.done and not self._ended():
             t = run.t
@@ -246,6 +247,7 @@ class PlantProcess(Node):
                 "rolled_over_s": self.run_.rolled_over_s,
                 "rows": filled_rows(self.run_), "lag_s": self.lag_s, "timing": timing,
                 "end_to_end_s": stats(self.latency.values), "unanswered": self.latency.unanswered,
-                "health": self.frames.health(), "auth": self.frames.auth_status(), "tx_errors": self.tx_errors,
+                "health": self.frames.auth.health(), "auth": self.frames.auth.status(),
+                "tx_errors": self.tx_errors,
                 "rx_errors": self.rx.errors,
                 "clamped": self.frames.packer.clamped, "rt_setup": self.rt_setup}

@@ -90,7 +90,7 @@ def test_an_altered_frame_a_forged_one_or_a_wrong_key_is_never_acted_on():
     fid, data = frames[1]
     altered = bytes(data[:4]) + bytes([data[4] ^ 1]) + bytes(data[5:])
     assert feed_all(ecu, [frames[0], (fid, altered), *frames[2:]], 0.01) == []
-    assert ecu.verifier.stats["auth_failed"] == 1
+    assert ecu.auth.verifier.stats["auth_failed"] == 1
     # a forged frame beside the genuine ones: the genuine cycle still verifies, the forged frame is dropped
     frames = cycle(plant, 0.02)
     forged = Packer("PLANT").encode("ESC_Dynamics", {"YawRate": 15.0})
@@ -106,7 +106,7 @@ def test_a_replayed_cycle_is_stale():
     feed_all(ecu, old, 0.0)
     feed_all(ecu, cycle(plant, 0.01), 0.01)
     assert feed_all(ecu, old, 0.02) == []
-    assert ecu.verifier.stats["auth_stale"] == 1
+    assert ecu.auth.verifier.stats["auth_stale"] == 1
 
 
 def test_a_restarted_sender_and_the_freshness_beyond_16_bits_are_followed():
@@ -114,11 +114,11 @@ def test_a_restarted_sender_and_the_freshness_beyond_16_bits_are_followed():
     plant = PlantFrames(KEY)
     for k in range(3):
         assert feed_all(ecu, cycle(plant, 700.0 + k * 0.01), 700.0 + k * 0.01)      # cycle index above 2^16
-    plant.signer = Signer(KEY, SPECS["PLANT"], plant.packer)      # restarted: its freshness from the clock again
+    plant.auth.signer = Signer(KEY, SPECS["PLANT"], plant.packer)      # restarted: its freshness from the clock again
     assert feed_all(ecu, cycle(plant, 705.0), 705.0)
-    plant.signer = Signer(KEY, SPECS["PLANT"], plant.packer)
+    plant.auth.signer = Signer(KEY, SPECS["PLANT"], plant.packer)
     assert feed_all(ecu, cycle(plant, 705.0 + (WINDOW + 5) * 0.01), 720.0) == []       # beyond the window
-    assert ecu.verifier.stats["auth_stale"] == 1
+    assert ecu.auth.verifier.stats["auth_stale"] == 1
 
 
 def test_a_million_genuine_frames_and_a_hundred_thousand_forged_ones():
