@@ -1,9 +1,9 @@
 """The README's results tables, regenerated from the code: `python -m hil.tables [--readme README.md] [--out DIR]`.
 
 Runs the comparisons the README shows (the paper's sine, the sine with dwell at 270 deg, the lane change at 80 km/h
-on both vehicles, every mode), split-mu and straight braking, the FMVSS 126 procedure and the ISO 3888-2 speed scan on both vehicles, and the
-standard campaign's summary, and writes the tables between the README's `<!-- results:begin -->` and
-`<!-- results:end -->` markers (or prints them). The prose around them is the author's.
+on both vehicles, every mode), split-mu and straight braking, the FMVSS 126 procedure and the ISO 3888-2 speed scan
+on both vehicles, and the standard campaign's summary, and writes the tables between the README's
+`<!-- results:begin -->` and `<!-- results:end -->` markers (or prints them). The prose around them is the author's.
 """
 from __future__ import annotations
 
