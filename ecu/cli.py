@@ -32,7 +32,8 @@ def run(a: argparse.Namespace) -> int:
     cfg = EcuConfig(bus=node.bus, mode=a.mode, vehicle_model=Path(a.vehicle_model), tuning=a.tuning,
                     sets=parse_sets(a.set), clock=node.clock, duration_s=a.duration, out=node.make_out(),
                     phase_s=a.phase, rt=node.rt, cpu=node.cpu, wait_start=node.wait_start, append=a.append,
-                    status_name=node.status, target=node.target, key=node.key())
+                    status_name=node.status, target=node.target, key=node.key(),
+                    peer_timeout_s=node.peer_timeout_s)
     return EcuProcess(cfg).run()
 
 

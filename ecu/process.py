@@ -66,6 +66,7 @@ class EcuConfig:
     status_name: str = "ecu.json"
     target: Target | None = None            # the run's recording (None: logging off)
     key: bytes | None = None                # the run's SecOC key (None: no authentication)
+    peer_timeout_s: float | None = None     # no sensor frame this long after the start: exit 1 (None: wait)
 
     @property
     def process_name(self) -> str:
@@ -138,6 +139,8 @@ class EcuProcess(Node):
             if samples is None:
                 self.exit = "plant finished"
                 return
+            if self.peer_silent(self.frames.parser.total("accepted") > 0, "sensor frame from the plant"):
+                return
             if not samples:
                 if self.last_out is None or not self.frames.sensors_valid(t):
                     self.step(t)        # the fault path runs on the ECU's clock: commands fade in real time
@@ -178,6 +181,8 @@ class EcuProcess(Node):
         while not self._ended():
             item = self.rx.get(WAIT_POLL_S)
             if item is None:
+                if self.peer_silent(last_t is not None, "sensor cycle from the plant"):
+                    return
                 continue
             _, msg = item
             pending.append(msg)

@@ -73,6 +73,8 @@ def add_node_arguments(parser, out_help: str, status: str | None = None) -> None
     g.add_argument("--wait-start", action="store_true", help="print READY, then read START <t0> from stdin")
     if status is not None:
         g.add_argument("--status", default=status, help="status file name in --out")
+    g.add_argument("--peer-timeout", type=float, default=PEER_TIMEOUT_S, metavar="S",
+                   help="exit with code 1 if the other node sends nothing this long after the start (0: wait)")
     a = g.add_mutually_exclusive_group()
     a.add_argument("--key-file", help="the run's SecOC key (32 hex digits, mode 0600): frames are authenticated")
     a.add_argument("--no-auth", action="store_true", help="no SecOC: talk to a device without it")
@@ -92,12 +94,14 @@ class NodeArgs:
     target: Target | None = None            # the run's recording (None: logging off)
     key_file: Path | None = None            # the run's SecOC key
     no_auth: bool = False
+    peer_timeout_s: float = 10.0            # the other node silent this long after the start: exit 1
 
     @classmethod
     def from_namespace(cls, ns: argparse.Namespace) -> "NodeArgs":
         return cls(bus=ns.bus, clock=ns.clock, out=Path(ns.out) if ns.out else None, rt=ns.rt, cpu=ns.cpu,
                    wait_start=ns.wait_start, status=getattr(ns, "status", None), target=recording_target(ns),
-                   key_file=Path(ns.key_file) if ns.key_file else None, no_auth=ns.no_auth)
+                   key_file=Path(ns.key_file) if ns.key_file else None, no_auth=ns.no_auth,
+                   peer_timeout_s=ns.peer_timeout)
 
     def key(self) -> bytes | None:
         """The SecOC key (None with --no-auth); without either option an error: a node does not fall back to
@@ -145,6 +149,7 @@ def positive_seconds(text: str) -> float:
     return value
 
 
+PEER_TIMEOUT_S = 10.0                   # scaled by HIL_TIMEOUT_SCALE (common.timeouts)
 DEBUG_HELP = "on an error, show its traceback instead of one line"
 
 

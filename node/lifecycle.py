@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+from common.timeouts import start_timeout
 from dbc.filters import rx_filters
 
 from .realtime import realtime_release, realtime_setup
@@ -119,6 +120,17 @@ class Node:
         self.watch = ParentWatch(cfg.wait_start)
         self.exit = "running"
         self.t0 = 0.0
+        self.alone = False                  # set by a loop that heard nothing from its peer (exit code 1)
+
+    def peer_silent(self, heard: bool, what: str) -> bool:
+        """True (and the exit says why) once `peer_timeout_s` passed since the start without `heard`: a process
+        started alone says that nobody answers instead of running on without a word."""
+        limit = getattr(self.cfg, "peer_timeout_s", None)
+        if heard or not limit or time.monotonic() - self.t0 < start_timeout(limit):
+            return False
+        self.alone = True
+        self.exit = f"nobody answers: no {what} within {start_timeout(limit):g} s (--peer-timeout)"
+        return True
 
     def _ended(self) -> bool:
         return should_stop(self.stop, self.watch)
@@ -132,7 +144,8 @@ class Node:
             return 1
         try:
             (self.run_lockstep if self.cfg.clock == "lockstep" else self.run_realtime)()
-            self.exit = self.ended_as()
+            if not self.alone:
+                self.exit = self.ended_as()
         except Exception as error:
             self.exit = f"crashed: {error!r}"
             raise
@@ -140,7 +153,7 @@ class Node:
             if self.cfg.rt:
                 realtime_release()
             self.close(started=True)
-        return 0
+        return 1 if self.alone else 0
 
     def run_realtime(self) -> None:
         raise NotImplementedError

@@ -63,6 +63,7 @@ class PlantConfig:
     max_burst: int = MAX_BURST_STEPS
     target: Target | None = None            # the run's recording (None: logging off)
     key: bytes | None = None                # the run's SecOC key (None: no authentication)
+    peer_timeout_s: float | None = None     # no command this long after the start: exit 1 (None: wait)
 
 
 class Latency:
@@ -154,6 +155,8 @@ class PlantProcess(Node):
             for arrival, msg in self.rx.drain():
                 self.feed(arrival, msg, t)
             self.frames.apply_requests(self.run_.u, t)
+            if run.k % self.sensor_every == 0 and self.peer_silent(self.heard(), "command from the ECU"):
+                return
             run.advance(1)
             self._journal()
             rk.done()
@@ -176,10 +179,16 @@ class PlantProcess(Node):
                                   else self.cfg.lost_wait_s)
             self.waits.append(time.monotonic() - start)
             self.missed_periods += not in_sync
+            if self.peer_silent(self.heard(), "command from the ECU"):
+                return
             self.frames.apply_requests(self.run_.u, t)
             run.advance(every)
             self._journal()
             self._log(t, None, None)            # lock-step has no deadlines to be late for
+
+    def heard(self) -> bool:
+        """A command from the ECU was accepted at least once."""
+        return self.frames.parser.total("accepted") > 0
 
     def _await(self, due: set[str], t: float, limit_s: float) -> bool:
         """Feed arriving frames at t until every due command answered this cycle; False on the time limit."""

@@ -28,5 +28,5 @@ def serve_command(a) -> int:
     node = NodeArgs.from_namespace(a)
     cfg = PlantConfig(bus=node.bus, clock=node.clock, out=node.make_out(), rt=node.rt, cpu=node.cpu,
                       wait_start=node.wait_start, lockstep_wait_s=a.lockstep_wait, target=node.target,
-                      key=node.key())
+                      key=node.key(), peer_timeout_s=node.peer_timeout_s)
     return PlantProcess(scenario, vehicle, cfg).run()
