@@ -224,8 +224,12 @@ class Parser:
     def messages(self) -> list[tuple[str, int, float]]:
         return [(s.spec.name, s.spec.frame_id, s.spec.cycle_time_s) for s in self._rx.values()]
 
-    def feed(self, arbitration_id: int, data, t: float, is_extended: bool = False) -> str | None:
-        """Name of the message if this frame was accepted, else None."""
+    def feed(self, arbitration_id: int, data, t: float, is_extended: bool = False, classic: bool = True) -> str | None:
+        """Name of the message if this frame was accepted, else None. `classic`: a classic data frame (not an error,
+        remote or CAN FD frame, which no message of the DBC is; such a frame counts as malformed)."""
+        if not classic:
+            self._bus["malformed"] += 1
+            return None
         try:
             return self._feed(arbitration_id, data, t, is_extended)
         except Exception:  # a bus reader must survive any input; count it

@@ -232,11 +232,12 @@ class Endpoint:
         """The frames followed by their authenticator (without a key: as they are)."""
         return frames + [self.signer.sign(frames, t)] if self.signer is not None and frames else frames
 
-    def feed(self, fid: int, data: bytes, t: float) -> list[str]:
+    def feed(self, fid: int, data: bytes, t: float, is_extended: bool = False, classic: bool = True) -> list[str]:
         """The names of the messages this frame's arrival makes accepted (authenticated, E2E-checked): none while a
-        covered frame waits for its authenticator, the covered ones and the authenticator when it verifies."""
-        if self.verifier is None:
-            name = self.parser.feed(fid, data, t)
+        covered frame waits for its authenticator, the covered ones and the authenticator when it verifies. An
+        extended-ID or non-classic frame goes to the parser, which counts it and accepts nothing."""
+        if self.verifier is None or is_extended or not classic:
+            name = self.parser.feed(fid, data, t, is_extended, classic)
             return [name] if name is not None else []
         return [n for f, d, ta in self.verifier.admit(fid, data, t) if (n := self.parser.feed(f, d, ta)) is not None]
 

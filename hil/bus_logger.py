@@ -88,7 +88,8 @@ class BusObserver:
         node = self.sender.get(fid)
         if node:
             self.last_seen[node] = now
-        accepted = self.parser.feed(fid, msg.data, t, msg.is_extended_id)
+        accepted = self.parser.feed(fid, msg.data, t, msg.is_extended_id,
+                                    not (msg.is_error_frame or msg.is_remote_frame or msg.is_fd))
         if self.watching:          # all that arrived before this frame has been read: silence up to t is real
             self.parser.check_timeouts(t)
         if accepted == TIME_FRAME:

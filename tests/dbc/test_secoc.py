@@ -155,3 +155,15 @@ def test_without_a_key_the_frames_pass_as_before():
     frames = cycle(plant, 0.0)
     assert len(frames) == 4 and feed_all(ecu, frames, 0.0) == list(SPECS["PLANT"].covers)
     assert Parser("ECU").messages()
+
+
+@pytest.mark.parametrize("flag", ["is_error_frame", "is_remote_frame", "is_fd"])
+def test_a_frame_with_the_error_remote_or_fd_flag_is_not_a_dbc_frame(flag):
+    import can
+    for key in (None, KEY):
+        plant, ecu = PlantFrames(key), EcuFrames("integrated", key)
+        frames = cycle(plant, 0.0)
+        msgs = [can.Message(arbitration_id=f, data=d, is_extended_id=False, **({flag: True} if f == frames[1][0]
+                                                                              else {})) for f, d in frames]
+        names = [n for m in msgs for n in ecu.feed_message(m, 0.0)]
+        assert "ESC_Dynamics" not in names and ecu.parser.health()["malformed"] == 1
