@@ -140,6 +140,11 @@ def build_spec(message) -> MessageSpec:
     )
 
 
+def is_classic(msg) -> bool:
+    """A python-can message is a classic data frame: no error, remote or FD flag (no DBC message is any of those)."""
+    return not (msg.is_error_frame or msg.is_remote_frame or msg.is_fd)
+
+
 def _check_node(db, node: str) -> None:
     if node not in {n.name for n in db.nodes}:
         raise ValueError(f"unknown node {node!r}")

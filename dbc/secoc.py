@@ -28,6 +28,8 @@ from pathlib import Path
 from cryptography.hazmat.primitives.ciphers import algorithms
 from cryptography.hazmat.primitives.cmac import CMAC
 
+from .codec import is_classic
+
 KEY_BYTES = 16
 MAC_BYTES = 4                   # truncated MAC on the wire (SecOC asks for at least 24 bits)
 FRESHNESS_BITS = 16             # truncated freshness value on the wire
@@ -240,6 +242,10 @@ class Endpoint:
             name = self.parser.feed(fid, data, t, is_extended, classic)
             return [name] if name is not None else []
         return [n for f, d, ta in self.verifier.admit(fid, data, t) if (n := self.parser.feed(f, d, ta)) is not None]
+
+    def feed_message(self, msg, t: float) -> list[str]:
+        """A python-can message off the bus, its flags included (dbc.codec.is_classic)."""
+        return self.feed(msg.arbitration_id, msg.data, t, msg.is_extended_id, is_classic(msg))
 
     def health(self) -> dict:
         """The parser's counters and, with a key, the verifier's (COUNTERS)."""

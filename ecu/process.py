@@ -168,7 +168,7 @@ class EcuProcess(Node):
                 batch = [item]
             for arrival, msg in batch:
                 t = arrival - t0
-                for name in self.frames.feed_message(msg, t):
+                for name in self.frames.auth.feed_message(msg, t):
                     if name == TIME_FRAME and not self.frames.parser.values(TIME_FRAME)["SimRunning"]:
                         return None
                     if self.sample.complete(name, self.frames.parser.is_valid(TIME_FRAME, t)):
@@ -197,7 +197,7 @@ class EcuProcess(Node):
             else:
                 t = time_values["SimTime"]
             start = time.monotonic()
-            accepted = [n for m in pending for n in self.frames.feed_message(m, t)]
+            accepted = [n for m in pending for n in self.frames.auth.feed_message(m, t)]
             pending.clear()
             if TIME_FRAME in accepted and not self.frames.parser.values(TIME_FRAME)["SimRunning"]:
                 self.exit = "plant finished"        # only an accepted (authenticated) time frame says so

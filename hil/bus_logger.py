@@ -11,7 +11,7 @@ from pathlib import Path
 
 import can
 
-from dbc.codec import Parser, build_spec, load_database
+from dbc.codec import Parser, build_spec, is_classic, load_database
 from dbc.filters import senders
 from node.realtime import arrival_time
 from node.transport import open_bus
@@ -88,8 +88,7 @@ class BusObserver:
         node = self.sender.get(fid)
         if node:
             self.last_seen[node] = now
-        accepted = self.parser.feed(fid, msg.data, t, msg.is_extended_id,
-                                    not (msg.is_error_frame or msg.is_remote_frame or msg.is_fd))
+        accepted = self.parser.feed(fid, msg.data, t, msg.is_extended_id, is_classic(msg))
         if self.watching:          # all that arrived before this frame has been read: silence up to t is real
             self.parser.check_timeouts(t)
         if accepted == TIME_FRAME:

@@ -54,15 +54,9 @@ class PlantFrames:
         frame = self.packer.encode(TIME_FRAME, WIRE.encode(TIME_FRAME, {"sim_time": t, "running": 0}))
         return self.auth.signed([frame], t)
 
-    def feed(self, arbitration_id: int, data: bytes, t: float, is_extended: bool = False,
-             classic: bool = True) -> list[str]:
-        """The messages this frame makes accepted (dbc.secoc.Endpoint.feed)."""
-        return self.auth.feed(arbitration_id, data, t, is_extended, classic)
-
-    def feed_message(self, msg, t: float) -> list[str]:
-        """A python-can message off the bus: its flags count (an error, remote or FD frame is no DBC frame)."""
-        return self.feed(msg.arbitration_id, msg.data, t, msg.is_extended_id,
-                         not (msg.is_error_frame or msg.is_remote_frame or msg.is_fd))
+    def feed(self, arbitration_id: int, data: bytes, t: float) -> list[str]:
+        """The messages this frame makes accepted (dbc.secoc.Endpoint.feed; a bus message: its feed_message)."""
+        return self.auth.feed(arbitration_id, data, t)
 
     def apply_requests(self, u, t: float) -> None:
         """The latest commands valid at t into the plant's inputs u (SI); a missing command's inputs get their

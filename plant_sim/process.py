@@ -132,7 +132,7 @@ class PlantProcess(Node):
         """Feed one frame at plant time t: the messages it made accepted (with SecOC, the cycle's commands come
         with their authenticator) that answer the latest sensor cycle."""
         answering = []
-        for accepted in self.frames.feed_message(msg, t):
+        for accepted in self.frames.auth.feed_message(msg, t):
             echo = self.echo_signal.get(accepted)
             if echo is None:
                 answering.append(accepted)      # nothing to match: its acceptance is enough

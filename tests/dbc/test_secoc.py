@@ -165,5 +165,5 @@ def test_a_frame_with_the_error_remote_or_fd_flag_is_not_a_dbc_frame(flag):
         frames = cycle(plant, 0.0)
         msgs = [can.Message(arbitration_id=f, data=d, is_extended_id=False, **({flag: True} if f == frames[1][0]
                                                                               else {})) for f, d in frames]
-        names = [n for m in msgs for n in ecu.feed_message(m, 0.0)]
+        names = [n for m in msgs for n in ecu.auth.feed_message(m, 0.0)]
         assert "ESC_Dynamics" not in names and ecu.parser.health()["malformed"] == 1
