@@ -30,6 +30,23 @@ class BenchFile:
                "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "entries": self.entries}
         self.path.write_text(json.dumps(doc, indent=2) + "\n")
 
+    @classmethod
+    def load(cls, path: str | Path) -> "BenchFile":
+        """A bench.json written before, to print or to put in the README again."""
+        b = cls(path)
+        b.entries = json.loads(b.path.read_text())["entries"]
+        return b
+
+    def markdown(self) -> str:
+        """The figures as the README's table: value with unit, the baseline measured in the same run, the ratio."""
+        lines = ["| figure | value | baseline (same run) | ratio |", "|---|---|---|---|"]
+        for e in self.entries:
+            base = f"{e['baseline_name']}: {e['baseline']:.4g} {e['unit']}" if "baseline" in e else ""
+            ratio = f"{e['ratio']:.3g}" if e.get("ratio") is not None else ""
+            note = f" ({e['note']})" if e.get("note") else ""
+            lines.append(f"| {e['name']}{note} | {e['value']:.4g} {e['unit']} | {base} | {ratio} |")
+        return "\n".join(lines)
+
     def table(self) -> str:
         rows = [("figure", "value", "unit", "baseline", "ratio")]
         for e in self.entries:

@@ -128,12 +128,13 @@ def build(out: Path) -> str:
     return "\n".join(parts)
 
 
-def replace_between(text: str, body: str) -> str:
-    if BEGIN not in text or END not in text:
-        raise ValueError(f"the README has no {BEGIN} ... {END} section")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    return f"{head}{BEGIN}\n{body}\n{END}{tail}"
+def replace_between(text: str, body: str, begin: str = BEGIN, end: str = END) -> str:
+    """`text` with what lies between the markers `begin` and `end` replaced by `body`."""
+    if begin not in text or end not in text:
+        raise ValueError(f"the README has no {begin} ... {end} section")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{begin}\n{body}\n{end}{tail}"
 
 
 def build_parser() -> argparse.ArgumentParser:
