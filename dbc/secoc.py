@@ -19,6 +19,7 @@ frame: it is for random faults, the MAC for attackers. Keys: 128 bits, one per r
 """
 from __future__ import annotations
 
+import functools
 import hmac
 import itertools
 import os
@@ -125,13 +126,19 @@ def load_key(path: str | Path) -> bytes:
 
 # --- the MAC ------------------------------------------------------------------------------------------------------
 
+@functools.lru_cache(maxsize=8)
+def _keyed(key: bytes) -> CMAC:
+    """A CMAC keyed once; each MAC starts from a copy (a new CMAC sets the cipher up again: about 7x the cost)."""
+    return CMAC(algorithms.AES(key))
+
+
 def mac(key: bytes, auth_id: int, freshness: int, frames) -> bytes:
     """The truncated MAC of `frames` ((frame ID, data) in their covered order) at `freshness`."""
-    c = CMAC(algorithms.AES(key))
-    c.update(struct.pack(">HQ", auth_id, freshness))
+    parts = [struct.pack(">HQ", auth_id, freshness)]
     for fid, data in frames:
-        c.update(struct.pack(">IB", fid, len(data)))
-        c.update(data)
+        parts += (struct.pack(">IB", fid, len(data)), bytes(data))
+    c = _keyed(key).copy()
+    c.update(b"".join(parts))          # one update: each call into the library costs about as much as a block
     return c.finalize()[:MAC_BYTES]
 
 
