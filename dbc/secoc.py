@@ -128,7 +128,7 @@ def load_key(path: str | Path) -> bytes:
 
 @functools.lru_cache(maxsize=8)
 def _keyed(key: bytes) -> CMAC:
-    """A CMAC keyed once; each MAC starts from a copy (a new CMAC sets the cipher up again: about 7x the cost)."""
+    """A CMAC keyed once; each MAC starts from a copy of it instead of setting the AES cipher up again."""
     return CMAC(algorithms.AES(key))
 
 
@@ -138,7 +138,7 @@ def mac(key: bytes, auth_id: int, freshness: int, frames) -> bytes:
     for fid, data in frames:
         parts += (struct.pack(">IB", fid, len(data)), bytes(data))
     c = _keyed(key).copy()
-    c.update(b"".join(parts))          # one update: each call into the library costs about as much as a block
+    c.update(b"".join(parts))          # one call into the library instead of two per frame
     return c.finalize()[:MAC_BYTES]
 
 
