@@ -5,7 +5,7 @@ import argparse
 import importlib
 from pathlib import Path
 
-from hil.tables import replace_between
+from hil.tables import markers_missing, replace_between
 from node.args import Formatter
 
 from .record import BenchFile
@@ -30,9 +30,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     ap = build_parser()
     a = ap.parse_args(argv)
-    if a.readme and not (Path(a.readme).is_file() and BEGIN in Path(a.readme).read_text()
-                         and END in Path(a.readme).read_text()):
-        ap.error(f"--readme {a.readme}: no file with the {BEGIN} ... {END} markers")   # before a long run
+    if a.readme and (why := markers_missing(a.readme, BEGIN, END)):
+        ap.error(f"--readme {why}")        # before a long run
     if a.from_json and not Path(a.out).is_file():
         ap.error(f"--from-json: {a.out} does not exist (run the benchmarks first)")
     if a.from_json:

@@ -128,6 +128,15 @@ def build(out: Path) -> str:
     return "\n".join(parts)
 
 
+def markers_missing(path: str | Path, begin: str = BEGIN, end: str = END) -> str | None:
+    """Why `path` cannot take a table between `begin` and `end` (None when it can): checked before a long run."""
+    p = Path(path)
+    if not p.is_file():
+        return f"{p}: no such file"
+    text = p.read_text()
+    return None if begin in text and end in text else f"{p}: no {begin} ... {end} markers"
+
+
 def replace_between(text: str, body: str, begin: str = BEGIN, end: str = END) -> str:
     """`text` with what lies between the markers `begin` and `end` replaced by `body`."""
     if begin not in text or end not in text:
@@ -146,7 +155,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    a = build_parser().parse_args(argv)
+    ap = build_parser()
+    a = ap.parse_args(argv)
+    if a.readme and (why := markers_missing(a.readme)):
+        ap.error(f"--readme {why}")        # before the runs, not after them
     body = build(Path(a.out))
     if a.readme:
         p = Path(a.readme)

@@ -42,3 +42,13 @@ def test_a_readme_without_markers_or_a_missing_json_is_refused_before_anything_r
     assert e.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert ("markers" if case == "no markers" else "absent.json does not exist") in err
+
+
+def test_the_results_tables_refuse_a_readme_without_markers_before_running(tmp_path, capsys):
+    from hil.tables import main as tables_main
+    readme = tmp_path / "README.md"
+    readme.write_text("no markers here\n")
+    with pytest.raises(SystemExit) as e:
+        tables_main(["--readme", str(readme), "--out", str(tmp_path / "runs")])
+    assert e.value.code == 2 and not (tmp_path / "runs").exists()
+    assert "no <!-- results:begin --> ... <!-- results:end --> markers" in capsys.readouterr().err
