@@ -51,13 +51,15 @@ def _decode_expr(signal) -> str:
 
 
 def _raw_expr(signal, value: str) -> str:
-    """cantools' numeric_scaled_to_raw, inline."""
+    """cantools' numeric_scaled_to_raw, inline (without its `- 0` where the offset is 0: x - 0 is x, -0.0 too)."""
     conv = _conversion(signal)
     if isinstance(conv, IdentityConversion):
-        return f"round({value})"
+        return f"_round({value})"
     if isinstance(conv, LinearIntegerConversion):
         return f"_int_raw({value}, {conv.scale!r}, {conv.offset!r})"
-    return f"round(({value} - {conv.offset!r}) / {conv.scale!r})"
+    if conv.offset == 0:
+        return f"_round({value} / {conv.scale!r})"
+    return f"_round(({value} - {conv.offset!r}) / {conv.scale!r})"
 
 
 def _int_raw(value, scale, offset):
@@ -99,6 +101,6 @@ def codec_for(message, skip: tuple[str, ...] = ()) -> MessageCodec:
     or cantools' where the generator does not handle it."""
     if not supported(message):
         return _cantools(message, skip)
-    scope = {"_int_raw": _int_raw, "_from_bytes": int.from_bytes}
+    scope = {"_int_raw": _int_raw, "_from_bytes": int.from_bytes, "_round": round}
     exec(compile(generate(message, skip), f"<dbc codec {message.name}>", "exec"), scope)
     return MessageCodec(scope[f"decode_{message.name}"], scope[f"encode_{message.name}"], True)

@@ -63,3 +63,35 @@ def test_skipped_signals_are_left_out_of_decode():
     codec = codec_for(m, skip=("ESC_Dynamics_CRC", "ESC_Dynamics_Counter"))
     got = codec.decode(bytes(8))
     assert "ESC_Dynamics_CRC" not in got and "YawRate" in got
+
+
+OFFSETS_DBC = '''VERSION ""
+BU_: A
+BO_ 256 Offsets: 8 A
+ SG_ Temp : 0|8@1+ (0.5,-40) [-40|87.5] "degC" A
+ SG_ Gear : 8|4@1+ (2,10) [10|40] "" A
+ SG_ Torque : 12|12@1- (0.25,-100) [-612|411.75] "Nm" A
+ SG_ Plain : 24|16@1- (0.1,0) [-3276.8|3276.7] "" A
+'''
+
+
+def test_offsets_and_integer_scales_are_bit_exact():
+    """Signals this project's DBC does not have (an offset, an integer scale with an offset): generated all the
+    same, and equal to cantools on limits, between steps and on -0.0."""
+    import cantools
+    m = cantools.database.load_string(OFFSETS_DBC, database_format="dbc").get_message_by_name("Offsets")
+    codec = codec_for(m)
+    assert codec.generated
+    rng = random.Random(7)
+    for k in range(3000):
+        values = {}
+        for s in m.signals:
+            lo, hi = raw_ends(s)
+            raw = (lo, hi, 0, rng.randint(lo, hi))[k % 4]
+            value = raw * s.scale + s.offset
+            if k % 3 == 0:
+                value += rng.uniform(-0.5, 0.5) * s.scale * 0.999
+            values[s.name] = -0.0 if k == 7 and s.offset == 0 else value
+        want = bytes(m.encode(values, scaling=True, padding=False, strict=False))
+        assert codec.encode(values) == want, values
+        assert same(codec.decode(want), cantools_decode(m, want))
