@@ -119,16 +119,18 @@ class SensorFaults:
 
     @property
     def any(self) -> bool:
-        return any(self.wheel_speed) or any(getattr(self, f.name) for f in fields(self) if f.name != "wheel_speed")
+        return any(self.wheel_speed) or any(getattr(self, name) for name in SENSORS)
 
     def names(self) -> list[str]:
         """The faulty sensors by their input field names (wheels as wheel_speed_fl ...)."""
-        out = [f.name for f in fields(self) if f.name != "wheel_speed" and getattr(self, f.name)]
+        if not self.any:                            # every cycle of a healthy car: nothing to build
+            return []
+        out = [name for name in SENSORS if getattr(self, name)]
         out += [f"wheel_speed_{w}" for w, bad in zip(WHEELS, self.wheel_speed) if bad]
         return out
 
 
-SENSORS = ("yaw_rate", "lat_accel", "long_accel", "handwheel", "master_pressure")
+SENSORS = tuple(f.name for f in fields(SensorFaults) if f.name != "wheel_speed")   # in field order
 SENSOR_BITS = (*SENSORS, *(f"wheel_speed_{w}" for w in WHEELS))   # bit i of the logged `implausible` mask
 ABS_NEEDS_NOT = frozenset({"yaw_rate", "lat_accel", "handwheel"})  # without these ABS still works; the others: passive
 
@@ -163,6 +165,10 @@ class Debounce:
 class PlausibilityMonitor:
     def __init__(self, vm: VehicleModel, tuning: PlausibilityTuning):
         self.vm, self.t = vm, tuning
+        # each wheel's rolling radius per load and static load, for _at_cg
+        self._shrink = (vm.rolling_radius_per_load_front_mpn,) * 2 + (vm.rolling_radius_per_load_rear_mpn,) * 2
+        f0, r0 = vm.static_wheel_load_n
+        self._static = (f0, f0, r0, r0)
         self.reset()
 
     def reset(self) -> None:
@@ -194,21 +200,17 @@ class PlausibilityMonitor:
 
     def _at_cg(self, inp: Inputs, r: float, ax: float, ay: float) -> list[float]:
         vm = self.vm
-        shrink = (vm.rolling_radius_per_load_front_mpn,) * 2 + (vm.rolling_radius_per_load_rear_mpn,) * 2
-        f0, r0 = vm.static_wheel_load_n
-        static = (f0, f0, r0, r0)
         return [w * (1.0 - k * (fz - s) / vm.wheel_radius_m) + r * y for w, k, fz, s, y in
-                zip(inp.wheel_speed, shrink, vm.wheel_loads_n(ay, ax), static, vm.wheel_y_m)]
+                zip(inp.wheel_speed, self._shrink, vm.wheel_loads_n(ay, ax), self._static, vm.wheel_y_m)]
 
     # --- the cycle ------------------------------------------------------------------------------------------------
     def update(self, inp: Inputs, speed: float, dt: float, wheels_braked: tuple[bool, ...]) -> SensorFaults:
         t, vm, c = self.t, self.vm, self.checks
         # quality bits and numbers: at once, and a sensor without a value is no reference this cycle
         bad = set(inp.invalid)
-        values = {"yaw_rate": inp.yaw_rate, "lat_accel": inp.lat_accel, "long_accel": inp.long_accel,
-                  "handwheel": inp.handwheel, "master_pressure": inp.master_pressure}
-        values.update((f"wheel_speed_{w}", v) for w, v in zip(WHEELS, inp.wheel_speed))
-        bad |= {k for k, v in values.items() if not math.isfinite(v)}
+        values = (inp.yaw_rate, inp.lat_accel, inp.long_accel, inp.handwheel, inp.master_pressure, *inp.wheel_speed)
+        if not all(map(math.isfinite, values)):
+            bad |= {k for k, v in zip(SENSOR_BITS, values) if not math.isfinite(v)}
         self.invalid |= bad
         known = self.faults
         out_of = bad | set(known.names())                 # not to be used as references
@@ -295,12 +297,12 @@ class PlausibilityMonitor:
 
         # the wheels against each other
         wheel_faults = []
+        rolling = (abs(r) < math.radians(t.wheel_max_yaw_dps) and speed > t.wheel_min_speed_mps
+                   and abs(ay) < t.wheel_max_accel_mps2)
         for i in range(4):
             checks = self.wheel_checks[i]
             slow = fast = stuck = None
             others = [at_cg[j] for j in range(4) if j != i and wheels_ok[j]]
-            rolling = (abs(r) < math.radians(t.wheel_max_yaw_dps) and speed > t.wheel_min_speed_mps
-                       and abs(ay) < t.wheel_max_accel_mps2)
             if moving and rolling and wheels_ok[i] and len(others) >= 2 and all(math.isfinite(o) for o in others):
                 others.sort()
                 ref = others[len(others) // 2] if len(others) % 2 else 0.5 * (others[0] + others[1])
