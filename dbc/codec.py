@@ -187,8 +187,12 @@ class Packer:
         counter and the automatic sequence continues from it."""
         spec = self._specs[name]
         phys = dict(spec.zero)
+        limits = spec.limits
         for key, value in values.items():
-            phys[key] = self._clamp(spec, key, value)
+            lims = limits.get(key)
+            value = float(value) if lims is not None else value
+            # within the signal's range (the common case) inline; else _clamp saturates, counts, or refuses
+            phys[key] = value if lims is not None and lims[0] <= value <= lims[1] else self._clamp(spec, key, value)
         data = bytearray(spec.codec.encode(phys))      # CRC and counter 0 until protect() fills them
         count = self._counters[name] if counter is None else counter & 0x0F
         self._counters[name] = (count + 1) & 0x0F

@@ -16,8 +16,11 @@ from dbc.secoc import Endpoint
 from dbc.wire import ECHOED_FRAME
 
 from .modes import mode_index
-from .signals import Inputs, Outputs
+from .signals import LOG_NAMES, Inputs, Outputs
 from .wire import SENSORS, WIRE
+
+# the log quantities a frame carries (the others are for ecu.csv and the recording only)
+WIRE_LOG_NAMES = tuple(n for n in LOG_NAMES if any(n in WIRE.fields(m) for m in WIRE.messages()))
 
 ERROR_COUNTERS = ("crc_errors", "wrong_sequence", "wrong_length", "repeated")
 WHEEL_FIELDS = tuple(f"wheel_speed_{w}" for w in WHEELS)
@@ -70,8 +73,13 @@ class EcuFrames:
 
     def values(self, name: str, o: Outputs) -> dict:
         """DBC values of a frame the ECU sends."""
-        return WIRE.encode(name, {**o.fields(), "mode": self.mode_index})
+        return WIRE.encode(name, self._quantities(o))
+
+    def _quantities(self, o: Outputs) -> dict:
+        return {**o.fields(WIRE_LOG_NAMES), "mode": self.mode_index}
 
     def command_frames(self, o: Outputs, t: float) -> list[tuple[int, bytes]]:
-        """The frames due at t, followed by their authenticator."""
-        return self.auth.signed([self.packer.encode(n, self.values(n, o)) for n in self.schedule.due(t)], t)
+        """The frames due at t, followed by their authenticator (the outputs' quantities gathered once)."""
+        due = self.schedule.due(t)
+        q = self._quantities(o) if due else {}
+        return self.auth.signed([self.packer.encode(n, WIRE.encode(n, q)) for n in due], t)

@@ -119,14 +119,15 @@ class Outputs:
     sensor_counter: int
     log: CycleLog
 
-    def fields(self) -> dict[str, float]:
-        """Every output quantity by its field name (per-wheel ones as name_fl ...), for the wire."""
+    def fields(self, log_names: tuple[str, ...] | None = None) -> dict[str, float]:
+        """Every output quantity by its field name (per-wheel ones as name_fl ...), for the wire; of the log's
+        quantities only `log_names` if given."""
         c, f = self.commands, self.faults
         out = {"afs_cmd": c.afs_cmd, **{n: p for n, p in zip(PRESSURE_FIELDS, c.pressure_cmd)},
                **{f"pressure_ctl_{w}": k for w, k in zip(WHEELS, c.pressure_ctl)},
                "degraded": self.degraded, "sensor_counter": self.sensor_counter}
         out.update((f"fault_{name}", getattr(f, name)) for name in FAULT_NAMES)
-        out.update((name, getattr(self.log, name)) for name in LOG_NAMES)
+        out.update((name, getattr(self.log, name)) for name in (LOG_NAMES if log_names is None else log_names))
         return out
 
 

@@ -40,17 +40,22 @@ class PlantFrames:
     def values(self, name: str, reading, t: float, running: bool = True, invalid: frozenset = frozenset()) -> dict:
         """DBC values of a frame the plant sends, from a sensor reading (layout.SENSORS) at time t; the quality
         bits of the slots in `invalid` cleared."""
+        return WIRE.encode_with(name, self._quantities(reading, t, running), invalid)
+
+    @staticmethod
+    def _quantities(reading, t: float, running: bool = True) -> dict:
         fields = {"sim_time": t, "running": 1 if running else 0}
         fields.update((slot, reading[i]) for slot, i in SENSOR_SLOTS.items())
-        return WIRE.encode_with(name, fields, invalid)
+        return fields
 
     def sensor_frames(self, reading, t: float, invalid: frozenset = frozenset()) -> list[tuple[int, bytes]]:
         """The frames due at t, encoded (the slots in `invalid` reported invalid by their quality bits); the
         time frame goes last so a receiver knows the set is complete."""
         names = sorted(self.schedule.due(t), key=lambda n: n == TIME_FRAME)
+        q = self._quantities(reading, t) if names else {}       # gathered once for every frame
         out = []
         for name in names:
-            fid, data = self.packer.encode(name, self.values(name, reading, t, invalid=invalid))
+            fid, data = self.packer.encode(name, WIRE.encode_with(name, q, invalid))
             if name == ECHOED_FRAME:
                 self.dyn_counter = data[1] & 0x0F
             out.append((fid, data))
