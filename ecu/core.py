@@ -35,7 +35,7 @@ from .modes import Demand, Situation, mode_class
 from .plausibility import PlausibilityMonitor, abs_only, sensor_mask
 from .reference import desired_yaw_rate, sideslip_bound
 from .signals import Commands, CycleLog, Faults, Inputs, Outputs
-from .split import SplitMoment, equivalent_steer
+from .split import SplitMoment, equivalent_steer, intended_steer
 from .traction import TractionControl
 from .vehicle_model import VehicleModel
 from .wheels import WheelMotion, wheel_motion
@@ -97,11 +97,12 @@ class EcuCore:
         base = tuple(min(inp.master_pressure, c) for c in caps)      # the driver's pressure as ABS lets it through
         # the brakes' moment as the wheels have it (the hydraulics' lag: the pedal's pressure reaches them later)
         m_split = self.split.update(brake_moment, bool(self.abs and any(self.abs.active)),
-                                    est.lat_accel_mps2, dt)
+                                    est.lat_accel_mps2, dt, inp.master_pressure > bar_to_pa(tu.abs.min_request_bar))
         delta_split = equivalent_steer(vm, m_split, tu.split.braked_stiffness)
         feed_forward = -tu.split.compensation * delta_split if self.mode.steers else 0.0
         feed_forward = max(-self.afs.limit, min(self.afs.limit, feed_forward))
-        r_d = desired_yaw_rate(delta_driver + delta_split + feed_forward, v, vm, tu.reference, mu)
+        intended = intended_steer(vm, delta_driver + delta_split + feed_forward, m_split, tu.split)
+        r_d = desired_yaw_rate(intended, v, vm, tu.reference, mu)
         beta_bound = sideslip_bound(tu.reference, mu)
         e_r = inp.yaw_rate - r_d
         e_r_dot = (e_r - self.yaw_error_prev) / dt if self.cycles else 0.0

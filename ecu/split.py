@@ -10,6 +10,7 @@ turn the same pressure difference comes from the load transfer and means nothing
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from typedtoml import bounds
@@ -29,6 +30,15 @@ class SplitTuning:
                                                                               " the free-rolling one"))
     compensation: float = field(default=1.0, metadata=bounds(ge=0, le=1.5, doc="share of the equivalent steer a"
                                                                                " steering mode applies"))
+    min_braked_stiffness: float = field(default=1.0, metadata=bounds(gt=0, le=1.0, doc="the lowest stiffness"
+                                                                                     " share the braked axles may"
+                                                                                     " have: a countersteer up to"
+                                                                                     " the equivalent steer at it"
+                                                                                     " is compensation"))
+
+    def __post_init__(self):
+        if self.min_braked_stiffness > self.braked_stiffness:
+            raise ValueError("min_braked_stiffness: above braked_stiffness (the band would be empty)")
 
 
 def equivalent_steer(vm: VehicleModel, moment: float, stiffness_share: float = 1.0) -> float:
@@ -36,6 +46,20 @@ def equivalent_steer(vm: VehicleModel, moment: float, stiffness_share: float = 1
     (a tyre that transmits a brake force has less left for the side: combined slip)."""
     return moment * (1.0 / vm.cornering_stiffness_front_npr + 1.0 / vm.cornering_stiffness_rear_npr) / (
         vm.wheelbase_m * stiffness_share)
+
+
+def intended_steer(vm: VehicleModel, steer: float, moment: float, t: SplitTuning) -> float:
+    """The angle the reference takes as the driver's wish from `steer` (the driver's with the nominal equivalent
+    steer and any feed-forward added): a countersteer against the split moment that a stiffness between
+    `min_braked_stiffness` and `braked_stiffness` would need is compensation, not a wish to turn. How much an ABS
+    stop's tyres lose of their cornering stiffness depends on each wheel's slip and friction (a wheel on ice at
+    its limit keeps almost none), so the equivalent steer is known only within that band, and a driver who holds
+    the car straight countersteers anywhere in it."""
+    nominal = equivalent_steer(vm, moment, t.braked_stiffness)
+    if nominal == 0.0 or steer * nominal >= 0.0:
+        return steer
+    band = abs(equivalent_steer(vm, moment, t.min_braked_stiffness) - nominal)
+    return math.copysign(max(abs(steer) - band, 0.0), steer)
 
 
 class SplitMoment:
@@ -46,10 +70,12 @@ class SplitMoment:
     def reset(self) -> None:
         self.moment = 0.0
 
-    def update(self, brake_moment: float, abs_active: bool, lat_accel: float, dt: float) -> float:
-        """The split-friction yaw moment (N m), filtered; 0 where it is not recognised."""
+    def update(self, brake_moment: float, abs_active: bool, lat_accel: float, dt: float,
+               driver_brakes: bool = True) -> float:
+        """The split-friction yaw moment (N m), filtered; 0 where it is not recognised: the driver brakes (the
+        moment of an ESP intervention alone is no split friction), ABS holds a wheel, the car runs straight."""
         t = self.t
-        raw = brake_moment if abs_active and abs(lat_accel) < t.max_lat_accel_mps2 and \
+        raw = brake_moment if driver_brakes and abs_active and abs(lat_accel) < t.max_lat_accel_mps2 and \
             abs(brake_moment) > t.min_moment_nm else 0.0
         self.moment += dt / (t.filter_s + dt) * (raw - self.moment)
         return self.moment
