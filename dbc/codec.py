@@ -190,9 +190,12 @@ class Packer:
         limits = spec.limits
         for key, value in values.items():
             lims = limits.get(key)
-            value = float(value) if lims is not None else value
-            # within the signal's range (the common case) inline; else _clamp saturates, counts, or refuses
-            phys[key] = value if lims is not None and lims[0] <= value <= lims[1] else self._clamp(spec, key, value)
+            if lims is not None:                # within the signal's range (the common case): inline
+                value = float(value)
+                if lims[0] <= value <= lims[1]:
+                    phys[key] = value
+                    continue
+            phys[key] = self._clamp(spec, key, value)   # saturates and counts, or refuses an unknown signal
         data = bytearray(spec.codec.encode(phys))      # CRC and counter 0 until protect() fills them
         count = self._counters[name] if counter is None else counter & 0x0F
         self._counters[name] = (count + 1) & 0x0F

@@ -95,9 +95,10 @@ class EcuCore:
         caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap)) if self.abs else \
             (math.inf,) * 4
         base = tuple(min(inp.master_pressure, c) for c in caps)      # the driver's pressure as ABS lets it through
+        pedal = inp.master_pressure > bar_to_pa(tu.abs.min_request_bar)         # the driver brakes
         # the brakes' moment as the wheels have it (the hydraulics' lag: the pedal's pressure reaches them later)
         m_split = self.split.update(brake_moment, bool(self.abs and any(self.abs.active)),
-                                    est.lat_accel_mps2, dt, inp.master_pressure > bar_to_pa(tu.abs.min_request_bar))
+                                    est.lat_accel_mps2, dt, pedal)
         delta_split = equivalent_steer(vm, m_split, tu.split.braked_stiffness)
         feed_forward = -tu.split.compensation * delta_split if self.mode.steers else 0.0
         feed_forward = max(-self.afs.limit, min(self.afs.limit, feed_forward))
@@ -122,8 +123,7 @@ class EcuCore:
         afs_cmd = self.afs.update(d.afs_target, e_r, dt)
         esp = self.brakes.update(d.esp_demand, dt)
         if self.traction:
-            spin = self.traction.update(motion.slip, motion.plane_speed, v,
-                                        inp.master_pressure > bar_to_pa(tu.abs.min_request_bar), dt)
+            spin = self.traction.update(motion.slip, motion.plane_speed, v, pedal, dt)
             esp = [max(p, q) if p >= 0.0 else p for p, q in zip(esp, spin)]
         straight = abs(est.lat_accel_mps2) < tu.split.max_lat_accel_mps2
         commands = self.brake_commands(afs_cmd, esp, inp.master_pressure, caps, motion, wheel_pressure, v, mu,

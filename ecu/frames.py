@@ -71,11 +71,8 @@ class EcuFrames:
                       v["handwheel"], v["master_pressure"], p.counter(ECHOED_FRAME) or 0, False, e2e,
                       frozenset(invalid))
 
-    def values(self, name: str, o: Outputs) -> dict:
-        """DBC values of a frame the ECU sends."""
-        return WIRE.encode(name, self._quantities(o))
-
     def _quantities(self, o: Outputs) -> dict:
+        """What the ECU's frames carry, by field name (WIRE.encode takes each frame's own from it)."""
         return {**o.fields(WIRE_LOG_NAMES), "mode": self.mode_index}
 
     def command_frames(self, o: Outputs, t: float) -> list[tuple[int, bytes]]:

@@ -71,7 +71,7 @@ class SplitMoment:
         self.moment = 0.0
 
     def update(self, brake_moment: float, abs_active: bool, lat_accel: float, dt: float,
-               driver_brakes: bool = True) -> float:
+               driver_brakes: bool) -> float:
         """The split-friction yaw moment (N m), filtered; 0 where it is not recognised: the driver brakes (the
         moment of an ESP intervention alone is no split friction), ABS holds a wheel, the car runs straight."""
         t = self.t
