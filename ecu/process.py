@@ -15,7 +15,8 @@ the simulated time the frame carries, steps and answers, exactly as the in-proce
 are bit-identical to it.
 
 Ends on the plant's last frame (SimRunning = 0), on SIGTERM or SIGINT, after ``duration_s``, or when the harness
-that started it is gone; ecu.csv is written row by row, the status file (health and timing) on the way out.
+that started it is gone; ecu.csv is written row by row (by the recording's writer process when there is a
+recording, see ecu.rows), the status file (health and timing) on the way out.
 """
 from __future__ import annotations
 
@@ -37,7 +38,7 @@ from rrlog import Target, recorder_for
 from .calibration import load_tuning
 from .core import EcuCore
 from .frames import EcuFrames
-from .rows import RowWriter, output_values
+from .rows import RowWriter, csv_spec, output_values
 from .rrlog_ecu import EcuLog
 from .signals import FAULT_NAMES
 from .vehicle_model import load_vehicle_model
@@ -131,13 +132,16 @@ class EcuProcess(Node):
         self.frames = EcuFrames(cfg.mode, cfg.key)
         self.time_id = frame_id(TIME_FRAME)
         # the recorder's writer process starts before any real-time setup, so it does not inherit it
-        self.log = EcuLog(recorder_for(cfg.target, cfg.process_name))
+        # with a recording its writer process writes ecu.csv too, off the loop; without one the loop does
+        csv = csv_spec(cfg.out / "ecu.csv", cfg.append) if cfg.out else None
+        self.log = EcuLog(recorder_for(cfg.target, cfg.process_name), csv if cfg.target else None)
         if cfg.loop not in LOOPS:
             raise ValueError(f"loop must be one of {LOOPS}, got {cfg.loop!r}")
         self.event_driven = cfg.clock == "realtime" and cfg.loop == "event"
         self.rt_setup, self.bus, self.description, self.rx = open_node("ECU", cfg.bus, cfg.rt, cfg.cpu,
                                                                       reader=not self.event_driven)
-        self.rows = RowWriter(cfg.out / "ecu.csv", cfg.append) if cfg.out else None
+        self.rows = RowWriter(csv.path, cfg.append) if csv and not self.log.on else None
+        self.booked = 0                  # rows of ecu.csv (and of the recording's ECU table)
         self.tx_errors = 0
         self.last_out = None
         self.rk: RateKeeper | None = None
@@ -187,6 +191,7 @@ class EcuProcess(Node):
                 self.rows.write_values(t, values)
             self.log.add_values(t, values)
             self.log.health(t, self.frames.parser.health)
+        self.booked += len(self.unbooked)
         self.unbooked.clear()
         self.budget.add("book", time.perf_counter() - start)
         self.budget.close_cycle()
@@ -361,7 +366,7 @@ class EcuProcess(Node):
             f = self.last_out.faults
             faults = {**{n: getattr(f, n) for n in FAULT_NAMES}, "degraded": self.last_out.degraded}
         return {"node": "ECU", "bus": self.description, "clock": self.cfg.clock, "mode": self.cfg.mode,
-                "t0": self.t0, "exit": self.exit, "rows": self.rows.rows if self.rows else 0,
+                "t0": self.t0, "exit": self.exit, "rows": self.booked if self.cfg.out else 0,
                 "core_steps": self.steps, "held_cycles": self.held, "catch_up_cycles": self.catch_ups,
                 "timing": timing, "health": self.frames.auth.health(), "auth": self.frames.auth.status(),
                 "security": self.frames.auth.security(),

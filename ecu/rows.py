@@ -1,9 +1,10 @@
 """One row of ecu.csv per ECU cycle: commands, fault flags and the cycle's log, in SI units, the columns named
 from their declarations (ecu.signals).
 
-The writer appends row by row and flushes each, so a killed ECU leaves a complete file up to its last cycle. In
-the ECU's loop a row is joined from its values directly (`write_values`): the same bytes as csv.DictWriter's for
-numbers and bools (str() of each, no quoting, "\r\n"), at a fraction of its cost.
+With a recording, the ECU process leaves ecu.csv to the recording's writer process (`csv_spec`): the rows it
+already puts into the ECU table's ring go to the file as well, off the loop, and a killed ECU's file is complete
+once that writer has finished (rrlog.csv_rows). Without one, RowWriter appends row by row in the loop and flushes
+each. Both write the same bytes as csv.DictWriter for numbers and bools (str() of each, no quoting, "\r\n").
 """
 from __future__ import annotations
 
@@ -12,12 +13,16 @@ from pathlib import Path
 
 from common.layout import columns_of
 from common.outfiles import GuardedFile
+from rrlog.csv_rows import LINE_END, CsvSpec
 
 from .signals import COMMAND_COLUMNS, FAULT_NAMES, LOG_NAMES, CycleLog, Outputs
 
 # a cycle's values after its time: the columns of ecu.csv and of the recording's ECU table
-FIELDS = (*(f.column(w) for f, w in COMMAND_COLUMNS), *(f"fault_{n}" for n in FAULT_NAMES), "degraded",
-          *(f.column() for f, _ in columns_of(CycleLog)))
+_COMMANDS = tuple(f.column(w) for f, w in COMMAND_COLUMNS)
+_FLAGS = (*(f"fault_{n}" for n in FAULT_NAMES), "degraded")
+FIELDS = (*_COMMANDS, *_FLAGS, *(f.column() for f, _ in columns_of(CycleLog)))
+HEADER = ("time_s", *FIELDS)
+FLAG_INDEXES = tuple(range(len(_COMMANDS), len(_COMMANDS) + len(_FLAGS)))     # of FIELDS: True/False in ecu.csv
 
 
 def output_values(o: Outputs) -> list:
@@ -27,11 +32,16 @@ def output_values(o: Outputs) -> list:
             *(float(getattr(log, n)) for n in LOG_NAMES)]
 
 
+def csv_spec(path: str | Path, append: bool = False) -> CsvSpec:
+    """ecu.csv as the recording's writer process writes it from the ECU table's rows: the same bytes as
+    RowWriter's."""
+    return CsvSpec(str(path), HEADER, FLAG_INDEXES, append)
+
+
 def ecu_row(t: float, o: Outputs) -> dict:
     return {"time_s": t, **dict(zip(FIELDS, output_values(o)))}
 
 
-LINE_END = "\r\n"           # csv's default line terminator
 
 
 class RowWriter:
@@ -58,7 +68,7 @@ class RowWriter:
     def write_values(self, t: float, values: list) -> None:
         """ecu_row(t, o)'s row from t and output_values(o) (floats and bools only: nothing csv would quote)."""
         if not self._header_done:
-            self._f.write(",".join(("time_s", *FIELDS)) + LINE_END)
+            self._f.write(",".join(HEADER) + LINE_END)
             self._header_done = True
         self._f.write(",".join(map(str, (t, *values))) + LINE_END)
         self._f.flush()

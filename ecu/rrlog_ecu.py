@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rrlog.csv_rows import CsvSpec
 from rrlog.node_log import NodeLog
 
 from .rows import FIELDS, output_values
@@ -27,11 +28,12 @@ ECU_MAPPING = "ecu.rrlog_entities:Ecu"
 class EcuLog(NodeLog):
     """The ECU's share of a run's recording. With a NullRecorder (logging off) every call returns at once."""
 
-    def __init__(self, recorder):
+    def __init__(self, recorder, csv: CsvSpec | None = None):
+        """`csv` (rows.csv_spec): the recording's writer process also writes ecu.csv from the table's rows."""
         super().__init__(recorder, "ecu")
         if not self.on:
             return
-        self.rows = recorder.table("ecu", len(FIELDS), ECU_MAPPING)
+        self.rows = recorder.table("ecu", len(FIELDS), ECU_MAPPING, csv=csv)
         recorder.sync()                         # the writer's start-up is done before the loop starts
 
     def add(self, t: float, out: Outputs | dict, lateness_s: float | None = None,

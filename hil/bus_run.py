@@ -26,6 +26,8 @@ from node.transport import check_spec
 from plant_sim.journal import read_journal
 from plant_sim.plant import DEFAULT_STEP_S as PLANT_STEP_S
 from plant_sim.signals import truth_columns, write_csv
+from rrlog import wait_written
+from rrlog.csv_rows import LOCK_WAIT_S as CSV_WAIT_S
 from typedtoml import format_sets, split_sets
 
 from . import baselines as B
@@ -319,6 +321,8 @@ class BusRun:
     def ecu_rows(self) -> list[dict]:
         """The first ECU's ecu.csv, if it left one."""
         path = self.out / "ecu.csv"
+        if not wait_written(path):          # a killed ECU's recording writer still finishing it
+            self.note(f"{path} was still being written after {CSV_WAIT_S:g} s: the report reads what it holds")
         if not path.exists():
             return []
         with open(path, newline="") as f:

@@ -32,6 +32,7 @@ import select
 import subprocess
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +40,7 @@ import numpy as np
 from common.outfiles import OutputError
 from common.timeouts import ENV, start_timeout
 
+from .csv_rows import CsvSpec
 from .privacy import rerun_env
 from .ring import RingWriter
 
@@ -216,13 +218,19 @@ class Recorder:
         return self._error
 
     def table(self, name: str, width: int, mapping: str, params: dict | None = None,
-              capacity: int = RING_ROWS) -> Table:
+              capacity: int = RING_ROWS, csv: CsvSpec | None = None) -> Table:
+        """`csv`: the writer process also writes the rows to that CSV file (rrlog.csv_rows), off the loop."""
         if self._sink is not None:
+            if csv is not None:
+                raise ValueError(f"table '{name}': a CSV is written by the writer process, not inline")
             self._sink.table(name, mapping, params)
             tab = Table(self, name, width, None)
         else:
+            if csv is not None and len(csv.header) != width + 1:
+                raise ValueError(f"table '{name}': {width} values, but its CSV has {len(csv.header)} columns")
             ring = RingWriter(width + 2, capacity, name)
-            self._send(("table", name, str(ring.path), width + 2, capacity, mapping, params))
+            self._send(("table", name, str(ring.path), width + 2, capacity, mapping, params,
+                        None if csv is None else asdict(csv)))
             tab = Table(self, name, width, ring)
         self.tables.append(tab)
         return tab

@@ -12,6 +12,9 @@ writer goes on reading and dropping the recorder's messages (the loop is never h
 `error MESSAGE` instead of `ok`, says it again as its last line on stdout and exits 1 when closed. After a SIGTERM it
 is gone within a second whatever the disk does: the messages still in the pipe get GRACE_BUDGET_S, the close what
 is left of TERM_BUDGET_S, and a file not finished by then is marked incomplete the same way.
+
+A table may also go to a CSV file (rrlog.csv_rows, e.g. ecu.csv): its rows are written with each drain, whatever
+becomes of the recording, and a CSV that fails counts as the writer's failure the same way.
 """
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ import time
 
 from common.outfiles import OutputError
 
+from .csv_rows import CsvRows, CsvSpec
 from .ring import RingReader
 
 NICE = 10
@@ -63,11 +67,24 @@ class Writer:
         self.flush_s = opened.pop("flush_s")
         self.sink = Sink(**opened, on_failure=report)
         self.rings: dict[str, RingReader] = {}
+        self.csvs: dict[str, CsvRows] = {}
+        self.unopened: list[OutputError] = []
+        self._reported: set[int] = set()
         self.deadline: float | None = None           # after a SIGTERM: every wait for rerun ends by then
 
     @property
     def failed(self) -> OutputError | None:
-        return self.sink.failed
+        for e in (self.sink.failed, *self.unopened, *(c.failed for c in self.csvs.values())):
+            if e is not None:
+                return e
+        return None
+
+    def _report_csvs(self) -> None:
+        """A CSV's failure in its one line on stderr, once (the sink reports its own)."""
+        for c in self.csvs.values():
+            if c.failed is not None and id(c) not in self._reported:
+                self._reported.add(id(c))
+                report(c.failed)
 
     def wait_s(self) -> float:
         if self.deadline is None:
@@ -78,9 +95,11 @@ class Writer:
         """False once the recorder is done."""
         kind = msg[0]
         if kind == "table":
-            _, name, path, width, capacity, mapping, params = msg
+            _, name, path, width, capacity, mapping, params, csv = msg
             self.rings[name] = RingReader(path, width, capacity)       # mapped (and unlinked) even if failed
             self.sink.table(name, mapping, params)
+            if csv is not None:
+                self.open_csv(name, CsvSpec(**csv))
         elif kind == "scalars":
             self.drain()
             self.sink.scalars(*msg[1:])
@@ -95,28 +114,51 @@ class Writer:
             say("ok" if self.failed is None else f"error {self.failed}")
         return kind not in ("close", "eof")
 
+    def open_csv(self, name: str, spec: CsvSpec) -> None:
+        try:
+            self.csvs[name] = CsvRows(spec)
+        except OutputError as e:                      # not even made (or its predecessor never let go)
+            self.unopened.append(e)
+            report(e)
+
     def drain(self) -> None:
-        if self.failed is not None:                   # the rows go nowhere: leave them in the rings
-            return
+        """The rows written since the last drain, to the recording and to their CSV; a table whose outputs have
+        all failed keeps its rows in the ring (they go nowhere)."""
+        recording = self.sink.failed is None
         for name, ring in self.rings.items():
+            out = self.csvs.get(name)
+            to_csv = out is not None and out.failed is None
+            if not (recording or to_csv):
+                continue
+            dropped = ring.dropped
             block = ring.take()
-            if len(block):
+            if to_csv and ring.dropped > dropped:
+                out.lost(ring.dropped)
+            elif to_csv:
+                out.write(block)
+            if recording and len(block):
                 self.sink.block(name, block[:, 0], block[:, 1], block[:, 2:])
+        self._report_csvs()
 
     def close(self) -> None:
-        """OutputError if the file could not be written."""
-        if self.failed is None:
-            self.drain()
+        """OutputError if a file could not be written."""
+        self.drain()
+        if self.sink.failed is None:
             dropped = {n: r.dropped for n, r in self.rings.items() if r.dropped}
             if dropped:
                 self.sink.event(0.0, float("nan"), f"rows overwritten before they were logged: {dropped}", "WARN")
             self.sink.close(self.wait_s())
+        for c in self.csvs.values():
+            c.close()
+        self._report_csvs()
         if self.failed is not None:
             raise self.failed
 
     def abandon(self, why: str) -> None:
         if self.sink.out is not None:
             self.sink.out.abandon(why)
+        for c in self.csvs.values():
+            c.abandon(why)
 
 
 def background() -> None:

@@ -153,11 +153,12 @@ def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_contro
     assert np.any(np.diff(c["handwheel_rad"][dead]) != 0)   # the driver steers on
     assert np.any(c["afs_request_rad"][t > back] != 0.0)    # control resumed
     assert rows["time_s"][-1] > 7.5 and not rows["fault_timeout"][-1]
+    assert np.all(np.diff(rows["time_s"]) > 0)              # the restarted ECU's rows after all of the killed one's
     # the killed ECU's recording still reads, up to the kill; the restarted one has its own file
     killed, restarted = rrd_rows(out / "ecu.rrd"), rrd_rows(out / "ecu_2.rrd")
     assert 100 <= killed["/ecu/commands/afs"] <= 140 and restarted["/ecu/commands/afs"] > 50
-    # as many as ecu.csv (the kill may land between a cycle's CSV row and its recording row)
-    assert 0 <= rows["time_s"].size - (killed["/ecu/commands/afs"] + restarted["/ecu/commands/afs"]) <= 1
+    # exactly ecu.csv's rows: its writer writes both from the same rows, the killed one's to the end
+    assert rows["time_s"].size == killed["/ecu/commands/afs"] + restarted["/ecu/commands/afs"]
     assert len({s for p in ("plant", "ecu", "ecu_2", "hil") for s in stores(out / f"{p}.rrd")
                 if s[0] == "recording"}) == 1
     plant = rep["health"]["plant"]
