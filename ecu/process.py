@@ -50,6 +50,8 @@ BUDGET_PARTS = ("feed", "step", "encode", "send", "book")   # a cycle's time: fr
 # core, the commands encoded and signed, sent, then ecu.csv and the recording
 # event loop: with no complete sample for one period and this margin, the cycle holds (or runs the fault path)
 EVENT_MARGIN_S = 0.005
+# ... and once a sample's first frame came, the rest (back to back) is polled for this long before the loop sleeps
+EVENT_SPIN_S = 0.0005
 # A cycle without a new sample waits this long for one (a plant running a little late) before it holds; the
 # wait also lets the reader thread take what is pending before a timeout is declared.
 SAMPLE_WAIT_S = 0.003
@@ -213,7 +215,8 @@ class EcuProcess(Node):
         time.sleep(max(t0 - time.monotonic(), 0.0))    # the run starts at t0 (the plant's first frames then)
         deadline = t0 + fallback
         while not self._ended():
-            item = self.rx.get(deadline - time.monotonic())
+            # the rest of a sample begun is due at once (sent back to back): polled for, not slept for
+            item = self.rx.get(deadline - time.monotonic(), EVENT_SPIN_S if self.sample.fresh else 0.0)
             woke = time.monotonic()
             if item is not None:
                 arrival, msg = item

@@ -54,9 +54,16 @@ class RxQueue:
         except queue.Empty:
             return out
 
-    def get(self, timeout: float) -> tuple[float, can.Message] | None:
+    def get(self, timeout: float, spin_s: float = 0.0) -> tuple[float, can.Message] | None:
+        """The next frame within `timeout`; the first `spin_s` of it polled without sleeping (see DirectRx.get)."""
+        end = time.monotonic() + timeout
+        while spin_s > 0.0 and time.monotonic() < min(end, end - timeout + spin_s):
+            try:
+                return self._q.get_nowait()
+            except queue.Empty:
+                pass
         try:
-            return self._q.get(timeout=max(timeout, 0.0))
+            return self._q.get(timeout=max(end - time.monotonic(), 0.0))
         except queue.Empty:
             return None
 
@@ -88,8 +95,17 @@ class DirectRx:
             out.append(item)
         return out
 
-    def get(self, timeout: float) -> tuple[float, can.Message] | None:
-        return self._recv(timeout)
+    def get(self, timeout: float, spin_s: float = 0.0) -> tuple[float, can.Message] | None:
+        """The next frame within `timeout`. For the first `spin_s` of it the socket is polled without sleeping:
+        when more frames are due at once (the rest of a sensor sample, sent back to back), a sleep and wake-up per
+        frame costs more than the poll, and the core stays warm for the step that follows."""
+        end = time.monotonic() + timeout
+        spin_end = min(end, end - timeout + spin_s)
+        while time.monotonic() < spin_end:
+            item = self._recv(0.0)
+            if item is not None:
+                return item
+        return self._recv(end - time.monotonic())
 
     def close(self) -> None:
         pass

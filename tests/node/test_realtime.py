@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gc
 import os
+import threading
 import time
 
 import can
@@ -13,7 +14,7 @@ import pytest
 from dbc.codec import Packer
 from dbc.filters import rx_filters
 from node.realtime import RateKeeper, arrival_time, realtime_release, realtime_setup, stats
-from node.rx_queue import RxQueue
+from node.rx_queue import DirectRx, RxQueue
 from node.transport import open_bus
 
 
@@ -146,6 +147,32 @@ def test_a_node_bus_drops_its_own_and_foreign_frames(udp_spec):
     finally:
         rx.close()
         ecu_bus.shutdown()
+        tx.shutdown()
+
+
+@pytest.mark.parametrize("reader", [RxQueue, DirectRx])
+def test_a_read_that_polls_first_still_waits_its_whole_timeout_and_returns_each_frame(udp_spec, reader):
+    """`spin_s` changes how the reader waits (polling first, then sleeping), not what it returns or for how long."""
+    rx_bus, _ = open_bus(udp_spec, node="ecu", can_filters=rx_filters("ECU"))
+    tx, _ = open_bus(udp_spec, node="plant")
+    rx = reader(rx_bus)
+    try:
+        start = time.monotonic()
+        assert rx.get(0.3, spin_s=0.05) is None
+        assert time.monotonic() - start >= 0.3                   # not given up when the poll ended
+        plant = Packer("PLANT")
+        fid, data = plant.encode("PLANT_SimTime", {"SimTime": 1.0})
+        threading.Timer(0.02, lambda: tx.send(can.Message(arbitration_id=fid, data=data,
+                                                          is_extended_id=False))).start()
+        got = rx.get(5.0, spin_s=0.01)                           # arrives after the poll: the sleep takes it
+        assert got is not None and got[1].arbitration_id == fid
+        tx.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False))
+        got = rx.get(5.0, spin_s=1.0)                            # arrives during the poll
+        assert got is not None and got[1].arbitration_id == fid
+        assert time.monotonic() - got[0] < 1.0
+    finally:
+        rx.close()
+        rx_bus.shutdown()
         tx.shutdown()
 
 
