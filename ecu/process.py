@@ -213,7 +213,7 @@ class EcuProcess(Node):
         timing = self.event_timing = EventTiming(self.period)
         fallback = self.period + EVENT_MARGIN_S
         time.sleep(max(t0 - time.monotonic(), 0.0))    # the run starts at t0 (the plant's first frames then)
-        deadline = t0 + fallback
+        deadline = max(t0, time.monotonic()) + fallback     # a restarted ECU's first wait is from its own start
         while not self._ended():
             # the rest of a sample begun is due at once (sent back to back): polled for, not slept for
             item = self.rx.get(deadline - time.monotonic(), EVENT_SPIN_S if self.sample.fresh else 0.0)

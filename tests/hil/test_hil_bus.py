@@ -153,8 +153,7 @@ def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_contro
     assert np.any(np.diff(c["handwheel_rad"][dead]) != 0)   # the driver steers on
     assert np.any(c["afs_request_rad"][t > back] != 0.0)    # control resumed
     assert rows["time_s"][-1] > 7.5 and not rows["fault_timeout"][-1]
-    k = int(np.argmax(rows["time_s"] > 1.5))               # the restarted ECU's rows after all of the killed one's
-    assert k > 0 and np.all(rows["time_s"][:k] < 1.5) and np.all(rows["time_s"][k:] > 1.5)
+    assert np.all(np.diff(rows["time_s"]) > 0)              # in time order: the restarted ECU's after the killed one's
     # the killed ECU's recording still reads, up to the kill; the restarted one has its own file
     killed, restarted = rrd_rows(out / "ecu.rrd"), rrd_rows(out / "ecu_2.rrd")
     assert 100 <= killed["/ecu/commands/afs"] <= 140 and restarted["/ecu/commands/afs"] > 50
