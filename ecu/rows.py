@@ -42,8 +42,6 @@ def ecu_row(t: float, o: Outputs) -> dict:
     return {"time_s": t, **dict(zip(FIELDS, output_values(o)))}
 
 
-
-
 class RowWriter:
     """csv.DictWriter that writes the header with the first row; `append` continues an existing file."""
 
@@ -54,7 +52,6 @@ class RowWriter:
         self._f = GuardedFile(path, "a" if append else "w", newline="", buffering=1)
         self._w: csv.DictWriter | None = None
         self._header_done = has_rows
-        self.rows = 0
 
     def write(self, row: dict) -> None:
         if self._w is None:
@@ -63,7 +60,6 @@ class RowWriter:
                 self._w.writeheader()
         self._w.writerow(row)
         self._f.flush()
-        self.rows += 1
 
     def write_values(self, t: float, values: list) -> None:
         """ecu_row(t, o)'s row from t and output_values(o) (floats and bools only: nothing csv would quote)."""
@@ -72,7 +68,6 @@ class RowWriter:
             self._header_done = True
         self._f.write(",".join(map(str, (t, *values))) + LINE_END)
         self._f.flush()
-        self.rows += 1
 
     def close(self) -> None:
         self._f.close()

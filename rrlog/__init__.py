@@ -8,5 +8,5 @@ from .csv_rows import CsvSpec, wait_written
 from .recorder import APP_ID, NullRecorder, Recorder, Table
 from .target import DEFAULT_LIVE, Target, add_arguments, from_args, loopback_address, new_recording_id, recorder_for
 
-__all__ = ["APP_ID", "CsvSpec", "DEFAULT_LIVE", "NullRecorder", "Recorder", "Table", "Target", "add_arguments", "from_args",
-           "loopback_address", "new_recording_id", "recorder_for", "wait_written"]
+__all__ = ["APP_ID", "CsvSpec", "DEFAULT_LIVE", "NullRecorder", "Recorder", "Table", "Target", "add_arguments",
+           "from_args", "loopback_address", "new_recording_id", "recorder_for", "wait_written"]

@@ -18,7 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from common.outfiles import GuardedFile, OutputError, mark_incomplete
+from collections.abc import Callable
+
+from common.outfiles import GuardedFile, OutputError, mark_incomplete, output_error
 
 LINE_END = "\r\n"           # csv's default line terminator
 LOCK_WAIT_S = 30.0          # a predecessor's writer finishes within a second of its process' end
@@ -58,15 +60,17 @@ def wait_written(path: str | Path, timeout_s: float = LOCK_WAIT_S) -> bool:
 
 
 class CsvRows:
-    def __init__(self, spec: CsvSpec, lock_wait_s: float = LOCK_WAIT_S):
+    def __init__(self, spec: CsvSpec, lock_wait_s: float = LOCK_WAIT_S,
+                 on_failure: Callable[[OutputError], None] | None = None):
+        """`on_failure` is called once with the OutputError when the file fails (as rrdfile.RrdFile's)."""
         self.path = Path(spec.path)
         self.flags = spec.flags
+        self.on_failure = on_failure
         self.failed: OutputError | None = None
-        self.rows = 0
         try:
             self._lock_fd = os.open(self.path, os.O_WRONLY | os.O_CREAT, 0o644)
         except OSError as e:
-            raise OutputError(f"{self.path}: could not be written ({e.strerror or e})") from None
+            raise output_error(self.path, e) from None
         if not _lock(self._lock_fd, fcntl.LOCK_EX, lock_wait_s):
             os.close(self._lock_fd)
             raise OutputError(f"{self.path}: still being written by another process after {lock_wait_s:g} s")
@@ -92,21 +96,22 @@ class CsvRows:
             lines.append(",".join(map(str, (t, *v))))
         self._guarded(self._f.write, LINE_END.join(lines) + LINE_END)
         self._guarded(self._f.flush)
-        self.rows += len(lines)
 
     def lost(self, rows: int) -> None:
         """`rows` rows were overwritten before they were taken: the file is not the run's."""
         self.abandon(f"{rows} rows were overwritten before they were written (its writer fell behind)")
+        if self.on_failure is not None:
+            self.on_failure(self.failed)
 
     def abandon(self, why: str) -> None:
         """Close it unfinished, marked NAME.incomplete, `failed` naming it and why."""
         if self.failed is None:
-            self.failed = OutputError(f"{self.path}: incomplete ({why})")
             try:
                 self._f.close()
             except OutputError:
                 pass
             mark_incomplete(self.path)
+            self.failed = OutputError(f"{self.path}: incomplete ({why})")    # said by the caller, as it goes
         self._unlock()
 
     def close(self) -> None:
@@ -118,8 +123,13 @@ class CsvRows:
         try:
             op(*args)
         except OutputError as e:                # the file is already closed and marked incomplete
-            self.failed = e
+            self._fail(e)
             self._unlock()
+
+    def _fail(self, e: OutputError) -> None:
+        self.failed = e
+        if self.on_failure is not None:
+            self.on_failure(e)
 
     def _unlock(self) -> None:
         if self._lock_fd is not None:

@@ -69,7 +69,6 @@ class Writer:
         self.rings: dict[str, RingReader] = {}
         self.csvs: dict[str, CsvRows] = {}
         self.unopened: list[OutputError] = []
-        self._reported: set[int] = set()
         self.deadline: float | None = None           # after a SIGTERM: every wait for rerun ends by then
 
     @property
@@ -78,13 +77,6 @@ class Writer:
             if e is not None:
                 return e
         return None
-
-    def _report_csvs(self) -> None:
-        """A CSV's failure in its one line on stderr, once (the sink reports its own)."""
-        for c in self.csvs.values():
-            if c.failed is not None and id(c) not in self._reported:
-                self._reported.add(id(c))
-                report(c.failed)
 
     def wait_s(self) -> float:
         if self.deadline is None:
@@ -116,7 +108,7 @@ class Writer:
 
     def open_csv(self, name: str, spec: CsvSpec) -> None:
         try:
-            self.csvs[name] = CsvRows(spec)
+            self.csvs[name] = CsvRows(spec, on_failure=report)
         except OutputError as e:                      # not even made (or its predecessor never let go)
             self.unopened.append(e)
             report(e)
@@ -138,7 +130,6 @@ class Writer:
                 out.write(block)
             if recording and len(block):
                 self.sink.block(name, block[:, 0], block[:, 1], block[:, 2:])
-        self._report_csvs()
 
     def close(self) -> None:
         """OutputError if a file could not be written."""
@@ -150,7 +141,6 @@ class Writer:
             self.sink.close(self.wait_s())
         for c in self.csvs.values():
             c.close()
-        self._report_csvs()
         if self.failed is not None:
             raise self.failed
 
