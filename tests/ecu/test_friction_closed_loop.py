@@ -12,25 +12,25 @@ braking it can rise above the truth while the tyres are saturated (SUV: up to 0.
 pass fails here until its mark is removed."""
 from __future__ import annotations
 
+from itertools import product
+
 import numpy as np
 import pytest
 
 from estimation_support import BAND, friction_score, record
 
-LANE_CHANGE = {"speed.initial_kmh": 60.0, "duration_s": 7.0}
-SINE = {"steering.amplitude_deg": 120.0}
-
-# (scenario, vehicle, friction, settings, mode): the measured miss, or None where the target is met
-CASES = {
-    ("brake_in_turn", "sedan", 1.0, "none"): None,
-    ("brake_in_turn", "sedan", 1.0, "esp"): None,
-    ("brake_in_turn", "sedan", 1.0, "integrated"): None,
+# the manoeuvres, each with its settings and the modes it is run in
+MANOEUVRES = {"brake_in_turn": ({}, ("none", "esp", "integrated", "allocation"), (1.0, 0.6)),
+              "iso3888_2": ({"speed.initial_kmh": 60.0, "duration_s": 7.0}, ("esp", "integrated", "allocation"),
+                            (1.0, 0.6)),
+              "fmvss126_swd": ({"steering.amplitude_deg": 120.0}, ("esp", "integrated", "allocation"), (1.0,))}
+# (scenario, vehicle, friction, mode): the measured miss; every other case meets the target
+MISSES = {
     ("brake_in_turn", "sedan", 1.0, "allocation"): "latency 3.13 s",
     ("brake_in_turn", "sedan", 0.6, "none"): "latency 2.48 s",
     ("brake_in_turn", "sedan", 0.6, "esp"): "latency 2.48 s",
     ("brake_in_turn", "sedan", 0.6, "integrated"): "latency 2.23 s",
     ("brake_in_turn", "sedan", 0.6, "allocation"): "latency 2.23 s",
-    ("brake_in_turn", "suv", 1.0, "none"): None,
     ("brake_in_turn", "suv", 1.0, "esp"): "latency 2.78 s",
     ("brake_in_turn", "suv", 1.0, "integrated"): "latency 2.89 s",
     ("brake_in_turn", "suv", 1.0, "allocation"): "latency 2.67 s",
@@ -38,38 +38,30 @@ CASES = {
     ("brake_in_turn", "suv", 0.6, "esp"): "latency 7.07 s, 0.36 above the truth while saturated",
     ("brake_in_turn", "suv", 0.6, "integrated"): "latency 6.96 s, 0.21 above the truth while saturated",
     ("brake_in_turn", "suv", 0.6, "allocation"): "latency 2.55 s",
-    ("iso3888_2", "sedan", 1.0, "esp"): None,
-    ("iso3888_2", "sedan", 1.0, "integrated"): None,
-    ("iso3888_2", "sedan", 1.0, "allocation"): None,
-    ("iso3888_2", "sedan", 0.6, "esp"): None,
-    ("iso3888_2", "sedan", 0.6, "integrated"): None,
-    ("iso3888_2", "sedan", 0.6, "allocation"): None,
     ("iso3888_2", "suv", 1.0, "esp"): "latency 1.92 s (0.80 on a dry road)",
     ("iso3888_2", "suv", 1.0, "integrated"): "latency 2.58 s (0.80 on a dry road)",
     ("iso3888_2", "suv", 1.0, "allocation"): "latency 2.88 s (0.80 on a dry road)",
     ("iso3888_2", "suv", 0.6, "esp"): "latency 1.32 s",
-    ("iso3888_2", "suv", 0.6, "integrated"): None,
     ("iso3888_2", "suv", 0.6, "allocation"): "latency 1.27 s",
     ("fmvss126_swd", "sedan", 1.0, "esp"): "latency 1.72 s (0.80 on a dry road)",
     ("fmvss126_swd", "sedan", 1.0, "integrated"): "latency 1.71 s (0.80 on a dry road)",
-    ("fmvss126_swd", "sedan", 1.0, "allocation"): None,
     ("fmvss126_swd", "suv", 1.0, "esp"): "latency 1.71 s (0.70 on a dry road)",
     ("fmvss126_swd", "suv", 1.0, "integrated"): "latency 1.65 s (0.80 on a dry road)",
-    ("fmvss126_swd", "suv", 1.0, "allocation"): None,
 }
-SETTINGS = {"brake_in_turn": {}, "iso3888_2": LANE_CHANGE, "fmvss126_swd": SINE}
 
 
 def params():
-    for (scenario, vehicle, mu, mode), miss in CASES.items():
-        marks = [pytest.mark.xfail(strict=True, reason=f"target missed: {miss}")] if miss else []
-        yield pytest.param(scenario, vehicle, mu, mode, marks=marks, id=f"{scenario}-{vehicle}-{mu}-{mode}")
+    for scenario, (_, modes, frictions) in MANOEUVRES.items():
+        for vehicle, mu, mode in product(("sedan", "suv"), frictions, modes):
+            miss = MISSES.get((scenario, vehicle, mu, mode))
+            marks = [pytest.mark.xfail(strict=True, reason=f"target missed: {miss}")] if miss else []
+            yield pytest.param(scenario, vehicle, mu, mode, marks=marks, id=f"{scenario}-{vehicle}-{mu}-{mode}")
 
 
 @pytest.mark.parametrize("scenario, vehicle, mu, mode", list(params()))
 def test_friction_target_with_the_controllers_acting(scenario, vehicle, mu, mode):
     seen = []                   # the core's estimate before each step: the last step's
-    rec = record(scenario, vehicle, {"road.mu": mu, **SETTINGS[scenario]}, mode=mode,
+    rec = record(scenario, vehicle, {"road.mu": mu, **MANOEUVRES[scenario][0]}, mode=mode,
                  hook=lambda k, inputs, core: seen.append(core.mu))
     est = np.array(seen[1:] + [seen[-1]])
     score = friction_score(rec, est)
