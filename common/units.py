@@ -6,8 +6,10 @@ form CSV column names carry (`_mps`, `_radps`, ...).
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import partial
 
 G = 9.81                     # m/s^2, gravity for the plant, the ECU's bounds and the reports alike
 KMH_PER_MPS = 3.6            # km/h in one m/s
@@ -35,23 +37,54 @@ def _same(v: float) -> float:
 
 
 @dataclass(frozen=True)
+class Factor:
+    """A conversion that is one multiplication (v * k) or one division (v / k): what compiled code (a frame
+    packer) needs to do the same float operation as `function`."""
+    k: float = 1.0
+    divide: bool = False
+
+    @property
+    def identity(self) -> bool:
+        return self.k == 1.0
+
+    def function(self) -> Callable[[float], float]:
+        if self.identity:
+            return _same
+        if self.divide:
+            return partial(_divided, k=self.k)
+        return partial(operator.mul, self.k)        # k * v: the same IEEE product as v * k
+
+
+def _divided(v: float, k: float) -> float:
+    return v / k
+
+
+@dataclass(frozen=True)
 class Unit:
     name: str                            # as written at an edge (a DBC signal's unit, a file key's unit)
     si: str                              # the SI unit inside the code
-    to_si: Callable[[float], float]
-    from_si: Callable[[float], float]
+    to_si_factor: Factor = Factor()
+    from_si_factor: Factor = Factor()
+    to_si: Callable[[float], float] = field(init=False, repr=False, compare=False)
+    from_si: Callable[[float], float] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "to_si", self.to_si_factor.function())
+        object.__setattr__(self, "from_si", self.from_si_factor.function())
 
 
 _SI = ("m", "s", "kg", "rad", "rad/s", "rad/s^2", "m/s", "m/s^2", "N", "N m", "Pa", "Pa/s", "kg m^2", "kg/m", "N/m",
        "N s/m", "N/rad", "rad/N", "rad/m", "N m/Pa", "1/s", "Hz", "-")
-UNITS: dict[str, Unit] = {u: Unit(u, u, _same, _same) for u in _SI}
+# degrees as math.radians and math.degrees compute them (x * (pi / 180), x * (180 / pi))
+_DEG = (Factor(math.pi / 180.0), Factor(180.0 / math.pi))
+UNITS: dict[str, Unit] = {u: Unit(u, u) for u in _SI}
 UNITS.update({
-    "km/h": Unit("km/h", "m/s", kmh_to_mps, mps_to_kmh),
-    "deg": Unit("deg", "rad", math.radians, math.degrees),
-    "deg/s": Unit("deg/s", "rad/s", math.radians, math.degrees),
-    "bar": Unit("bar", "Pa", bar_to_pa, pa_to_bar),
-    "N.m": Unit("N.m", "N m", _same, _same),        # the DBC's spelling
-    "": Unit("", "-", _same, _same),                # a dimensionless DBC signal (flags, counters)
+    "km/h": Unit("km/h", "m/s", Factor(KMH_PER_MPS, divide=True), Factor(KMH_PER_MPS)),
+    "deg": Unit("deg", "rad", *_DEG),
+    "deg/s": Unit("deg/s", "rad/s", *_DEG),
+    "bar": Unit("bar", "Pa", Factor(PA_PER_BAR), Factor(PA_PER_BAR, divide=True)),
+    "N.m": Unit("N.m", "N m"),                      # the DBC's spelling
+    "": Unit("", "-"),                              # a dimensionless DBC signal (flags, counters)
 })
 
 # display scale (SI value times this) and label of each SI unit's display unit

@@ -179,22 +179,23 @@ class Signer:
         self.key, self.spec, self.packer = key, spec, packer
         self.freshness = -1
         self.sent = dict.fromkeys(spec.covers, 0)      # frames signed per covered message (what a receiver may accept)
+        self._slot = {fid: i for i, fid in enumerate(spec.cover_ids)}     # frame ID -> its bit in Covered
+        self._signals = tuple(spec.signal(k) for k in ("Covered", "Freshness", "Mac"))
 
     def sign(self, frames: list[tuple[int, bytes]], t: float) -> tuple[int, bytes]:
-        spec = self.spec
+        spec, slot = self.spec, self._slot
         self.freshness = max(round(t / spec.cycle_s), self.freshness + 1)
-        ids = [fid for fid, _ in frames]
-        covered = [(fid, data) for fid, data in frames if fid in spec.cover_ids]
-        order = sorted(covered, key=lambda f: spec.cover_ids.index(f[0]))
-        mask = sum(1 << spec.cover_ids.index(fid) for fid, _ in order)
-        if len(set(ids)) != len(ids):
+        if len({fid for fid, _ in frames}) != len(frames):
             raise ValueError(f"{spec.name}: one authenticator covers one frame per message")
-        for fid, _ in order:
-            self.sent[spec.covers[spec.cover_ids.index(fid)]] += 1
-        tag = mac(self.key, spec.frame_id, self.freshness, order)
-        return self.packer.encode(spec.name, {
-            spec.signal("Covered"): mask, spec.signal("Freshness"): self.freshness % (1 << FRESHNESS_BITS),
-            spec.signal("Mac"): int.from_bytes(tag, "big")})
+        order = sorted((slot[fid], fid, data) for fid, data in frames if fid in slot)     # the DBC's order
+        mask = 0
+        for i, _, _ in order:
+            mask |= 1 << i
+            self.sent[spec.covers[i]] += 1
+        tag = mac(self.key, spec.frame_id, self.freshness, [(fid, data) for _, fid, data in order])
+        covered, freshness, tag_signal = self._signals
+        return self.packer.encode(spec.name, {covered: mask, freshness: self.freshness % (1 << FRESHNESS_BITS),
+                                              tag_signal: int.from_bytes(tag, "big")})
 
 
 def likely_combinations(choices: list[list]):

@@ -52,6 +52,7 @@ class _Conv:
     field: str
     to_si: object
     from_si: object
+    unit: object                      # common.units.Unit of the DBC signal (its factors, for compiled packing)
 
 
 class Wire:
@@ -85,13 +86,17 @@ class Wire:
         if u.si != unit(link.si).si:
             raise WireError(f"{self.node} wire: {link.signal} is in {dbc_unit!r} in the DBC, which does not"
                             f" convert to {link.field}'s {link.si!r}")
-        self._links.setdefault(link.message, []).append(_Conv(link.name, link.field, u.to_si, u.from_si))
+        self._links.setdefault(link.message, []).append(_Conv(link.name, link.field, u.to_si, u.from_si, u))
 
     def messages(self) -> list[str]:
         return list(self._links)
 
     def fields(self, message: str) -> list[str]:
         return [c.field for c in self._links[message]]
+
+    def links(self, message: str) -> list[_Conv]:
+        """The message's linked signals, each with its field and conversions."""
+        return list(self._links[message])
 
     def signals(self, message: str) -> list[str]:
         """The linked signals of a message (none if the node has no table for it)."""

@@ -1,5 +1,6 @@
 """The plant's recording, journaled to disk row by row as it fills: a killed plant still leaves every row it
-recorded, and a reader rebuilds the exact Recording (full precision) to compute truth.csv and the KPIs from.
+recorded (in real time but the last millisecond's: a sensor step's row is written by the step after it), and a
+reader rebuilds the exact Recording (full precision) to compute truth.csv and the KPIs from.
 
 File: an 8-byte magic, then the recording interval, the row width and a digest of the layout's slot names (float64
 each), then one row of float64 per record: t, the states, the signals, the inputs (as `layout` declares them).

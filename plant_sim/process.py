@@ -16,7 +16,8 @@ and only then integrates the period: the in-process loop's order, over a wire. T
 period until the ECU answers again, so a dead ECU slows the run to about real time instead of stalling it.
 
 Latency: every ESC_Dynamics send is timed; the first command echoing its counter closes the end-to-end figure.
-The recording is journaled row by row (plant_sim.journal); truth.csv and the status file are written on the way out.
+The recording is journaled row by row (plant_sim.journal; in real time a sensor step's row by the step after it, so
+a SIGKILL loses at most the last millisecond's row); truth.csv and the status file are written on the way out.
 """
 from __future__ import annotations
 
@@ -88,7 +89,7 @@ class Latency:
 
 
 # the sensor step's time: the sensors read, their frames encoded and signed, sent; the commands fed (SecOC, E2E,
-# decode) and applied; the physics step; the journal; the recording
+# decode) and applied; the physics step; then its journal and recording, done in the step after it
 BUDGET_PARTS = ("read", "encode", "send", "feed", "physics", "journal", "log")
 
 
@@ -164,6 +165,10 @@ class PlantProcess(Node):
         run = self.run_
         rk = self.rk = RateKeeper(run.h, self.t0, "catch_up", self.cfg.max_burst, self.sensor_period)
         b, clock = self.budget, time.perf_counter
+        # the sensor step's bookkeeping (journal, recording) is done by the step after it, which has nothing
+        # else to do, so the step that sends the frames and takes the commands stays short
+        defer = self.sensor_every > 1
+        held = None                                  # (t, lateness, compute) of a sensor step not logged yet
         while not run.done and not self._ended():
             rk.wait()
             t = run.t
@@ -179,16 +184,27 @@ class PlantProcess(Node):
             fed = clock()
             run.advance(1)
             stepped = clock()
-            self._journal()
-            rk.done()
-            journaled = clock()
-            self._log(t, rk.lateness[-1], rk.compute[-1])
             if sensor_step:                          # the budget of the step that sends the sensor frames
                 b.add("feed", fed - start)
                 b.add("physics", stepped - fed)
+                if defer:
+                    rk.done()
+                    held = (t, rk.lateness[-1], rk.compute[-1])
+                    continue
+            self._journal()
+            rk.done()
+            journaled = clock()
+            if held is not None:
+                self._log(*held)
+            self._log(t, rk.lateness[-1], rk.compute[-1])
+            if sensor_step or held is not None:      # the sensor step's bookkeeping, wherever it was done
                 b.add("journal", journaled - stepped)
                 b.add("log", clock() - journaled)
                 b.close_cycle()
+            held = None
+        self._journal()
+        if held is not None:
+            self._log(*held)
         # behind the wall clock at the end, slips included (the last step's deadline is t0 + t - h)
         self.lag_s = time.monotonic() - self.t0 - (run.t - run.h)
 
@@ -249,6 +265,11 @@ class PlantProcess(Node):
         if self.journal is not None:
             self.journal.sync(self.run_)
 
+    def _close_journal(self) -> None:
+        if self.journal is not None:
+            self._journal()                     # a row the loop held back when it stopped
+            self.journal.close()
+
     def ended_as(self) -> str:
         if self.run_.rolled_over_s is not None:
             self.log.event(self.run_.rolled_over_s, f"plant: rolled over at t = {self.run_.rolled_over_s:.2f} s",
@@ -267,7 +288,7 @@ class PlantProcess(Node):
         steps = [self.log.close]
         if self.cfg.out is not None:
             out, rec = self.cfg.out, self.run_.rec.head(filled_rows(self.run_))
-            steps += [self.journal.close if self.journal is not None else (lambda: None),
+            steps += [self._close_journal,
                       lambda: write_csv(out / "truth.csv", truth_columns(rec)),
                       lambda: self.write_status(out / "plant.json")]
         try:

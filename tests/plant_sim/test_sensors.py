@@ -11,6 +11,7 @@ from config_support import edited, raises
 from dbc.codec import Parser
 from plant_sim import layout as L
 from plant_sim.frames import PlantFrames
+from plant_sim.model import N_WS, evaluate
 from plant_sim.params import load_vehicle
 from plant_sim.scenario import SCENARIO_DIR, SensorFault, load_scenario
 from plant_sim.sensors import SensorCluster
@@ -204,3 +205,36 @@ def test_a_dropout_needs_a_quality_bit(tmp_path):
     raises(load_scenario, p, "sensor_faults[0].kind", "has no quality bit in the DBC")
     p.write_text(text + '[[sensor_faults]]\nsignal = "handwheel"\nkind = "dropout"\nstart_s = 1.0\n')
     assert load_scenario(p).sensor_faults == (SensorFault("handwheel", "dropout", 1.0),)
+
+
+def test_accelerometer_reads_the_rigid_body_acceleration_at_its_position(sedan, run):
+    """The compiled reading against the rigid-body formula in numpy: v' + w x v + w' x rho + w x (w x rho) - g, in
+    body axes, for a sensor off the CG on the rolled, pitched, yawing body of the turn."""
+    rho = (0.7, -0.3, 0.2)
+    cfg = replace(sedan.spec.sensors, imu_position_m=rho)
+    x = run.x.copy()
+    x[L.PITCH], x[L.P:L.P + 3] = 0.03, (0.05, -0.04, x[L.R])
+    r = SensorCluster.for_run(run, cfg).read(x, run.u, 0.01, run.t)
+    y = np.zeros(L.N_OUT)
+    evaluate(x, run.u, run.p, run.prep.road, np.zeros(N_WS), y)
+    v, w = x[L.U:L.U + 3], x[L.P:L.P + 3]
+    acc = y[L.Y_VDOT:L.Y_VDOT + 3] + np.cross(w, v) + np.cross(y[L.Y_WDOT:L.Y_WDOT + 3], rho) \
+        + np.cross(w, np.cross(w, rho))
+    pitch, roll = x[L.PITCH], x[L.ROLL]
+    gravity = 9.81 * np.array([-math.sin(pitch), math.cos(pitch) * math.sin(roll), math.cos(pitch) * math.cos(roll)])
+    expect = acc + gravity          # specific force: the acceleration minus gravity (gravity is -g along ISO 8855 z)
+    assert (r[L.S_LONG_ACCEL], r[L.S_LAT_ACCEL]) == pytest.approx((expect[0], expect[1]), abs=1e-9)
+
+
+def test_handwheel_rate_pressure_and_switch(sedan, run):
+    c = SensorCluster.for_run(run, sedan.spec.sensors)
+    u = run.u.copy()
+    u[L.U_HANDWHEEL], u[L.U_PEDAL] = 0.1, 1.5 * L.BRAKE_SWITCH_PA
+    first = c.read(run.x, u, 0.01, 0.0)
+    assert first[L.S_HANDWHEEL_RATE] == 0.0 and first[L.S_BRAKE_SWITCH] == 1.0
+    u[L.U_HANDWHEEL], u[L.U_PEDAL] = 0.13, 0.5 * L.BRAKE_SWITCH_PA
+    second = c.read(run.x, u, 0.01, 0.01)
+    assert second[L.S_HANDWHEEL_RATE] == pytest.approx(3.0) and second[L.S_BRAKE_SWITCH] == 0.0
+    noisy = SensorCluster.for_run(run, replace(sedan.spec.sensors, pressure_noise_pa=1e6, seed=1))
+    u[L.U_PEDAL] = 0.0
+    assert min(noisy.read(run.x, u, 0.01, 0.0)[L.S_MASTER_PRESSURE] for _ in range(50)) == 0.0   # never negative
