@@ -52,6 +52,7 @@ def run(bench) -> None:
                    "deadline_loop_10ms" if loop == "phase" else None)
         add_figure(bench, f"{tag} ECU compute per cycle", f["ecu_compute"], b, None)
         add_figure(bench, f"{tag} plant step lateness (1 ms)", f["plant_step_lateness"], b, "deadline_loop_1ms")
+        add_figure(bench, f"{tag} plant sensor step", f["plant_sensor_step"], b, None)
         add_figure(bench, f"{tag} end-to-end, real time", f["end_to_end"], b, "pingpong")
         c = rt["counters"]
         bench.add(f"{tag} ECU overruns", c["ecu"]["overruns"], f"of {c['ecu']['cycles']} cycles")

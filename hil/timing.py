@@ -60,6 +60,7 @@ def build(plant: dict | None, ecu: dict | None, observer, baselines: dict, locks
         "ecu_lateness": (et.get("lateness_s"), baselines_name(ecu_period)),
         "ecu_compute": (et.get("compute_s"), None),
         "plant_step_lateness": (pt.get("lateness_s"), baselines_name(pt.get("period_s", 0.001))),
+        "plant_sensor_step": (pt.get("sensor_step_s"), None),
         "plant_lockstep_wait": (pt.get("wait_s"), "pingpong"),
         "end_to_end": ((plant or {}).get("end_to_end_s"), "pingpong"),
     }

@@ -118,6 +118,7 @@ class PlantProcess(Node):
         self.rk: RateKeeper | None = None
         self.waits = array("d")
         self.missed_periods = 0
+        self.sensor_steps = array("d")          # the wall time of each step that sent sensor frames, its work
         self.lag_s: float | None = None
 
     def _warm(self) -> None:
@@ -189,10 +190,13 @@ class PlantProcess(Node):
                 b.add("physics", stepped - fed)
                 if defer:
                     rk.done()
+                    self.sensor_steps.append(rk.compute[-1])
                     held = (t, rk.lateness[-1], rk.compute[-1])
                     continue
             self._journal()
             rk.done()
+            if sensor_step:
+                self.sensor_steps.append(rk.compute[-1])
             journaled = clock()
             if held is not None:
                 self._log(*held)
@@ -298,7 +302,7 @@ class PlantProcess(Node):
 
     def status(self) -> dict:
         if self.rk is not None:
-            timing = {**self.rk.summary(), "budget": self.budget.summary()}
+            timing = {**self.rk.summary(), "budget": self.budget.summary(), "sensor_step_s": stats(self.sensor_steps)}
         else:
             timing = {"policy": "lockstep", "period_s": self.command_period, "cycles": len(self.waits),
                       "wait_s": stats(self.waits), "missed_periods": self.missed_periods}

@@ -105,6 +105,7 @@ def check_timing(tim: dict) -> None:
     assert f["ecu_lateness"]["p50_s"] < 0.002
     assert f["ecu_compute"]["p50_s"] < 0.005
     assert f["plant_step_lateness"]["p50_s"] < 0.001
+    assert f["plant_sensor_step"]["p50_s"] < 0.005 and f["plant_sensor_step"]["count"] >= 399
     assert f["end_to_end"]["p50_s"] < 0.004                  # the ECU's 1 ms phase, its compute, the wire
     assert f["end_to_end"]["count"] > 300
     c = tim["counters"]
