@@ -90,7 +90,8 @@ class EcuCore:
         motion = wheel_motion(vm, v, beta, inp.yaw_rate, delta_driver + self.afs.command, inp.wheel_speed)
         fe = self.friction.update(FrictionInputs(
             dt, v, inp.yaw_rate, est.lat_accel_mps2, inp.long_accel, delta_driver + self.afs.command, beta,
-            motion.slip, any(braked), est.yaw_accel_radps2, est.beta_error_rad, brake_moment))
+            motion.slip, any(braked), est.yaw_accel_radps2, est.beta_error_rad, brake_moment,
+            tuple(p * self.brakes.gain(i) for i, p in enumerate(wheel_pressure))))
         mu = self.mu = fe.mu
         caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap)) if self.abs else \
             (math.inf,) * 4

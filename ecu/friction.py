@@ -18,6 +18,11 @@ response and nothing is learnt; the evidence grows as the tyres near their peak.
   the sideslip estimate) beyond its peak slip; more oversteer likewise the rear;
 - each axle with the sideslip estimate: its kinematic slip angle (front delta - beta - l_f r/v, rear
   -beta + l_r r/v) against the slip its force needs at mu_k; more slip is the axle beyond its peak (as above);
+- a braked wheel gives up lateral force to its brake force: on a friction ellipse per wheel at mu_k (the brake
+  forces from the modelled wheel pressures, scaled down to the measured deceleration where they exceed it), each
+  axle's lateral characteristic is taken at the friction its wheels leave for cornering, mu_k times their share
+  of lateral capacity kept. Without it a wheel the ESP brakes, which gives up lateral force, reads as an axle
+  beyond its peak at a lower friction (a dry road taken for 0.7-0.8 for seconds);
 - braking: the wheels' slips give the tyre force sum at mu_k, with the loads the decelerations transfer; less
   force than that is less grip (one-sided: with every wheel braked the reference speed may hide slip, and the
   deceleration bounds the friction from below anyway).
@@ -78,6 +83,8 @@ class FrictionTuning:
     capacity_tolerance: float = _f(0.03, "utilisation beyond 1 by this counts one tolerance", gt=0)
     sliding_utilisation: float = _f(0.85, "a tyre beyond its peak still uses this much of its friction", gt=0,
                                     le=1)
+    brake_share_max: float = _f(0.9, "a brake force counts as at most this share of its wheel's longitudinal"
+                                     " capacity (a tyre braked to its limit still pulls sideways)", ge=0, lt=1)
     skip_utilisation: float = _f(1.5, "a hypothesis the vehicle uses more than this of is only scored by that",
                                  gt=1)
     saturation_utilisation: float = _f(0.9, "beyond this share of the estimate the tyres count as saturated",
@@ -136,6 +143,8 @@ class FrictionInputs:
     yaw_accel: float | None = None  # rad/s^2, filtered, if known (else from the yaw rate)
     beta_error: float = 0.0         # the sideslip estimate's uncertainty, rad (the Estimator's beta_error_rad)
     brake_moment: float = 0.0       # yaw moment of the ESP's brakes, N m (positive left)
+    brake_force: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)     # each wheel's from its modelled
+                                    # pressure, N
 
 
 @dataclass(frozen=True)
@@ -244,13 +253,21 @@ class FrictionEstimator:
         fits = [0.0] * len(self.grid)
         caps = [0.0] * len(self.grid)
         front, rear = ax.front.at(ay, load_f), ax.rear.at(ay, load_r)
+        wheels = self._wheels(x, ax_, ay) if any(x.brake_force) else None
         for k in range(len(self.grid) - 1, -1, -1):
             mu = self.grid[k]
             if used > t.skip_utilisation * mu:
                 caps[k] = self._capacity(used / mu)     # far beyond this friction's capacity: nothing else matters
                 continue
-            af, uf, sens_f = front.slip(ff, mu)
-            ar, ur, sens_r = rear.slip(fr, mu)
+            if wheels is not None:
+                # a braked wheel gives up lateral capacity to its brake force: each axle's characteristic is taken
+                # at the friction its wheels leave for cornering (the initial slope stays, the peak drops)
+                rf = self._share(wheels[:2], mu, t.brake_share_max)
+                rr = self._share(wheels[2:], mu, t.brake_share_max)
+            else:
+                rf = rr = 1.0
+            af, uf, sens_f = front.slip(ff, mu * rf)
+            ar, ur, sens_r = rear.slip(fr, mu * rr)
             pred = af - ar
             if linear is None:
                 linear = pred                   # the highest friction: the least nonlinear response
@@ -259,8 +276,8 @@ class FrictionEstimator:
             tol = (tol0 + t.lat_error_relative * abs(pred) + t.force_error_common * abs(sens_f - sens_r)
                    + split_f * sens_f + split_r * sens_r)
             e = (d - pred) / tol
-            peak_f = front.peak(mu)
-            peak_r = rear.peak(mu)
+            peak_f = front.peak(mu * rf)
+            peak_r = rear.peak(mu * rr)
             slide_f = self._short(t.sliding_utilisation - uf, t.capacity_tolerance) + self._short(peak_f - kin_f, tol_a)
             slide_r = self._short(t.sliding_utilisation - ur, t.capacity_tolerance) + self._short(peak_r - kin_r, tol_a)
             # the yaw response (beta-free): more understeer than the model is the front beyond its peak, if it
@@ -285,6 +302,39 @@ class FrictionEstimator:
         for k in range(len(scores)):
             scores[k] += fits[k] + caps[k]
         return misfit
+
+    def _wheels(self, x: FrictionInputs, ax_: float, ay: float) -> list[tuple]:
+        """Each wheel's brake force with its peak lateral and longitudinal forces at friction 1, at its load (the
+        accelerations' load transfers)."""
+        vm, axl = self.vm, self.axles
+        m, h, wb = vm.mass_kg, vm.cg_height_m, vm.wheelbase_m
+        shift = -m * ax_ * h / (2 * wb)
+        fz0f, fz0r = vm.static_wheel_load_n
+        lat_f, lat_r = vm.lat_load_transfer_front_kg * ay, vm.lat_load_transfer_rear_kg * ay
+        loads = (fz0f + shift - lat_f, fz0f + shift + lat_f, fz0r - shift - lat_r, fz0r - shift + lat_r)
+        # the tyres pass on no more than the deceleration shows (a wheel spinning down, the forces' build-up)
+        total = sum(x.brake_force)
+        scale = min(1.0, max(-m * ax_, 0.0) / total) if total > 0.0 else 0.0
+        out = []
+        for i, (fb, fz) in enumerate(zip(x.brake_force, loads)):
+            fz = max(fz, 50.0)
+            fb *= scale
+            lat, lon = (axl.front.curve, axl.long_front) if i < 2 else (axl.rear.curve, axl.long_rear)
+            out.append((fb, lat.peak_force(fz), lon.peak_force(fz)))
+        return out
+
+    @staticmethod
+    def _share(pair: list[tuple], mu: float, most: float) -> float:
+        """The share of the axle's lateral capacity its wheels keep beside their brake forces at friction mu: a
+        friction ellipse per wheel, each wheel's capacities weighted by its lateral one; a brake force counts as
+        at most `most` of the wheel's longitudinal capacity (a tyre braked to its limit still pulls sideways:
+        TMeasy's force follows the slip's direction)."""
+        keep = total = 0.0
+        for fb, fy, fx in pair:
+            u = min(fb / (mu * fx), most)
+            keep += fy * math.sqrt(1.0 - u * u)
+            total += fy
+        return keep / total
 
     def _axle(self, kin: float, need: float, force_tol: float, slip_tol: float, slide: float,
               steady: bool) -> float:

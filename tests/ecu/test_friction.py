@@ -101,6 +101,19 @@ def test_reset_goes_back_to_the_prior(vm):
     assert fe.update(straight()).mu == 1.0
 
 
+def test_a_braked_wheel_keeps_the_lateral_capacity_a_friction_ellipse_leaves():
+    """Each wheel's share on the ellipse (F_x/F_x,max)^2 + (F_y/F_y,max)^2 = 1, weighted by its lateral capacity;
+    the brake force counted up to brake_share_max of the wheel's longitudinal capacity at that friction."""
+    share = FrictionEstimator._share
+    unbraked, light = [(0.0, 4000.0, 4400.0), (0.0, 2000.0, 2200.0)], 0.9
+    assert share(unbraked, 1.0, light) == 1.0
+    half = [(0.6 * 4400.0, 4000.0, 4400.0), (0.0, 2000.0, 2200.0)]         # 60 % of the outer wheel's grip
+    assert share(half, 1.0, light) == pytest.approx((4000.0 * 0.8 + 2000.0) / 6000.0)
+    assert share(half, 0.75, light) == pytest.approx((4000.0 * math.sqrt(1 - 0.8 ** 2) + 2000.0) / 6000.0)
+    locked = [(1e6, 4000.0, 4400.0), (1e6, 2000.0, 2200.0)]                 # beyond what either can carry
+    assert share(locked, 1.0, light) == pytest.approx(math.sqrt(1 - light ** 2))
+
+
 def test_wheel_slips_from_the_wheels_own_velocity(vm):
     """Straight at 20 m/s: slip (v - w)/v; in a turn each wheel's own speed over ground is v - r y."""
     assert wheel_slips(vm, (20.0, 20.0, 18.0, 0.0), 20.0, 0.0, 0.0, 0.0) == pytest.approx((0.0, 0.0, 0.1, 1.0))

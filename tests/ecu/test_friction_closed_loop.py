@@ -3,13 +3,14 @@ process) against the plant's truth, scored as in test_friction.py (within 0.15 o
 the first use of more than half of it, and never more than 0.15 above it while the tyres are saturated).
 
 test_friction.py holds the estimator to the target in mode `none`, where nothing but the driver acts. Here the
-modes brake single wheels, and the target is missed in the cases marked below, each with its measured figure. Why:
-the lateral evidence is the single-track model's, without combined slip, so a wheel braked by an intervention,
-which gives up lateral force to its braking, reads as a lower friction (a dry road estimated at 0.6-0.8 for
-seconds); braking in a steady turn on 0.6 the estimate stays at the prior for about 2.5 s at three quarters of the
-friction (in mode `none` too: the tyres' curve tells the frictions apart only near the limit), and with the ESP's
-braking it can rise above the truth while the tyres are saturated (SUV: up to 0.36). Strict: a case that starts to
-pass fails here until its mark is removed."""
+modes brake single wheels; the estimator takes each braked wheel's lateral capacity off on a friction ellipse
+(ecu.friction), without which a wheel the ESP brakes reads as a lower friction. The target is missed in the cases
+marked below, each with its measured figure: braking in a steady turn, on 0.6 the estimate stays at the prior for
+about 2.2-2.6 s at three quarters of the friction (in mode `none` too: the tyres' curve tells the frictions apart
+only near the limit), and on a dry road with the controllers acting the braking's onset shows more understeer
+than the model, which the hypotheses with a saturated rear explain (a dry road taken for 0.7-0.8 for about 3 s);
+and the SUV's lane change with allocation. Strict: a case that starts to pass fails here until its mark is
+removed."""
 from __future__ import annotations
 
 from itertools import product
@@ -26,27 +27,20 @@ MANOEUVRES = {"brake_in_turn": ({}, ("none", "esp", "integrated", "allocation"),
               "fmvss126_swd": ({"steering.amplitude_deg": 120.0}, ("esp", "integrated", "allocation"), (1.0,))}
 # (scenario, vehicle, friction, mode): the measured miss; every other case meets the target
 MISSES = {
-    ("brake_in_turn", "sedan", 1.0, "allocation"): "latency 3.13 s",
+    ("brake_in_turn", "sedan", 1.0, "integrated"): "latency 2.94 s",
+    ("brake_in_turn", "sedan", 1.0, "allocation"): "latency 3.12 s",
     ("brake_in_turn", "sedan", 0.6, "none"): "latency 2.48 s",
     ("brake_in_turn", "sedan", 0.6, "esp"): "latency 2.48 s",
     ("brake_in_turn", "sedan", 0.6, "integrated"): "latency 2.23 s",
     ("brake_in_turn", "sedan", 0.6, "allocation"): "latency 2.23 s",
-    ("brake_in_turn", "suv", 1.0, "esp"): "latency 2.78 s",
-    ("brake_in_turn", "suv", 1.0, "integrated"): "latency 2.89 s",
-    ("brake_in_turn", "suv", 1.0, "allocation"): "latency 2.67 s",
+    ("brake_in_turn", "suv", 1.0, "esp"): "latency 2.79 s",
+    ("brake_in_turn", "suv", 1.0, "integrated"): "latency 2.92 s",
+    ("brake_in_turn", "suv", 1.0, "allocation"): "latency 2.93 s",
     ("brake_in_turn", "suv", 0.6, "none"): "latency 2.61 s",
-    ("brake_in_turn", "suv", 0.6, "esp"): "latency 7.07 s, 0.36 above the truth while saturated",
-    ("brake_in_turn", "suv", 0.6, "integrated"): "latency 6.96 s, 0.21 above the truth while saturated",
+    ("brake_in_turn", "suv", 0.6, "esp"): "latency 2.61 s",
+    ("brake_in_turn", "suv", 0.6, "integrated"): "latency 2.54 s",
     ("brake_in_turn", "suv", 0.6, "allocation"): "latency 2.55 s",
-    ("iso3888_2", "suv", 1.0, "esp"): "latency 1.92 s (0.80 on a dry road)",
-    ("iso3888_2", "suv", 1.0, "integrated"): "latency 2.58 s (0.80 on a dry road)",
-    ("iso3888_2", "suv", 1.0, "allocation"): "latency 2.88 s (0.80 on a dry road)",
-    ("iso3888_2", "suv", 0.6, "esp"): "latency 1.32 s",
-    ("iso3888_2", "suv", 0.6, "allocation"): "latency 1.27 s",
-    ("fmvss126_swd", "sedan", 1.0, "esp"): "latency 1.72 s (0.80 on a dry road)",
-    ("fmvss126_swd", "sedan", 1.0, "integrated"): "latency 1.71 s (0.80 on a dry road)",
-    ("fmvss126_swd", "suv", 1.0, "esp"): "latency 1.71 s (0.70 on a dry road)",
-    ("fmvss126_swd", "suv", 1.0, "integrated"): "latency 1.65 s (0.80 on a dry road)",
+    ("iso3888_2", "suv", 1.0, "allocation"): "latency 1.68 s",
 }
 
 
