@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from common.wheels import WHEELS
 from dbc.codec import Packer, Parser, load_database
+from dbc.compiled import CompiledFrames
 from dbc.schedule import Schedule
 from dbc.secoc import Endpoint
 from dbc.wire import ECHOED_FRAME
@@ -36,6 +39,10 @@ class EcuFrames:
         self.auth = Endpoint("ECU", "PLANT", key, self.packer, self.parser, load_database())
         self.schedule = Schedule(self.packer, exclude=self.auth.auth_names)
         self._errors_seen = 0
+        sent = list(self.schedule.cycle)
+        # the vector the commands are packed from in compiled code: every field the sent frames carry
+        self.fields = tuple(dict.fromkeys(f for m in sent for f in WIRE.fields(m)))
+        self.compiled = CompiledFrames.of(self.packer, WIRE, sent, self.fields)
 
     def feed(self, arbitration_id: int, data: bytes, t: float) -> list[str]:
         """The messages this frame makes accepted (dbc.secoc.Endpoint.feed; a bus message: its feed_message)."""
@@ -76,7 +83,18 @@ class EcuFrames:
         return {**o.fields(WIRE_LOG_NAMES), "mode": self.mode_index}
 
     def command_frames(self, o: Outputs, t: float) -> list[tuple[int, bytes]]:
-        """The frames due at t, followed by their authenticator (the outputs' quantities gathered once)."""
+        """The frames due at t, followed by their authenticator (the outputs' quantities gathered once); packed in
+        compiled code where the plan allows (dbc.compiled), the same bytes as `encoded_frames`."""
         due = self.schedule.due(t)
-        q = self._quantities(o) if due else {}
-        return self.auth.signed([self.packer.encode(n, WIRE.encode(n, q)) for n in due], t)
+        if not due:
+            return []
+        q = self._quantities(o)
+        if self.compiled is not None and self.compiled.handles(due, frozenset()):
+            frames = self.compiled.frames(due, np.fromiter((q[f] for f in self.fields), float, len(self.fields)))
+        else:
+            frames = self.encoded_frames(due, q)
+        return self.auth.signed(frames, t)
+
+    def encoded_frames(self, names: list[str], q: dict) -> list[tuple[int, bytes]]:
+        """The frames `names` through the codec's Python path (Packer.encode of the wire's values)."""
+        return [self.packer.encode(n, WIRE.encode(n, q)) for n in names]

@@ -1,5 +1,5 @@
 """The plant: a non-linear 3-D vehicle (chassis, four knuckles, four wheels) with TMeasy tyres, run in real time.
 
 Configuration (params, scenario, derived, layout) imports no compiler; the compiled kernels (model, integrator,
-tmeasy, driver, actuators, simulate) get numba through `plant_sim.jit`.
+tmeasy, driver, actuators, simulate, sensors) get numba through `common.jit`.
 """

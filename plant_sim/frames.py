@@ -14,15 +14,14 @@ import numpy as np
 from dbc.codec import Packer, Parser, frame_id, load_database
 from dbc.schedule import Schedule
 from dbc.secoc import Endpoint
-from dbc.vectorpack import plan_for
+from dbc.compiled import CompiledFrames
 from dbc.wire import ECHOED_FRAME, TIME_FRAME
 
 from . import layout as L
-from .frame_kernel import pack_frames
 from .wire import SAFE_INPUTS, WIRE
 
 SENSOR_SLOTS = dict(zip(L.SENSORS.slot_names(), range(L.N_SENSORS)))
-# the vector the sensor frames are packed from: the reading, then the clock
+# the vector the sensor frames are packed from: the reading, then the clock (sensor_frames fills it in this order)
 PACKED_FIELDS = (*SENSOR_SLOTS, "sim_time", "running")
 INPUT_SLOTS = dict(zip(L.INPUT.slot_names(), range(L.N_INPUT)))
 
@@ -42,7 +41,8 @@ class PlantFrames:
         self.schedule = Schedule(self.packer, exclude=self.auth.auth_names)
         self.dyn_counter: int | None = None
         self.commands = [m for m in WIRE.messages() if m in {n for n, _, _ in self.parser.messages()}]
-        self.compiled = CompiledSensorFrames.for_packer(self.packer, list(self.schedule.cycle))
+        self.compiled = CompiledFrames.of(self.packer, WIRE, list(self.schedule.cycle), PACKED_FIELDS)
+        self._q = np.zeros(len(PACKED_FIELDS))
 
     def values(self, name: str, reading, t: float, running: bool = True, invalid: frozenset = frozenset()) -> dict:
         """DBC values of a frame the plant sends, from a sensor reading (layout.SENSORS) at time t; the quality
@@ -58,10 +58,13 @@ class PlantFrames:
     def sensor_frames(self, reading, t: float, invalid: frozenset = frozenset()) -> list[tuple[int, bytes]]:
         """The frames due at t, encoded (the slots in `invalid` reported invalid by their quality bits); the
         time frame goes last so a receiver knows the set is complete. Packed in compiled code where the plan
-        allows (CompiledSensorFrames), the same bytes as `encoded_frames`."""
+        allows (dbc.compiled), the same bytes as `encoded_frames`."""
         names = sorted(self.schedule.due(t), key=lambda n: n == TIME_FRAME)
-        if self.compiled is not None and invalid <= self.compiled.fields:
-            out = self.compiled.frames(self.packer, names, reading, t, invalid)
+        if self.compiled is not None and self.compiled.handles(names, invalid):
+            q, n = self._q, L.N_SENSORS
+            q[:n] = reading
+            q[n], q[n + 1] = t, 1.0
+            out = self.compiled.frames(names, q, invalid)
         else:
             out = self.encoded_frames(names, reading, t, invalid)
         for fid, data in out:
@@ -113,52 +116,3 @@ class PlantFrames:
                 out.update((f, SAFE_INPUTS[f]) for f in WIRE.fields(name))
         return out
 
-
-class CompiledSensorFrames:
-    """The plant's sensor frames packed by `frame_kernel.pack_frames` from the reading and the clock, on the
-    packer's own alive counters and clamp counts."""
-
-    def __init__(self, plan):
-        self.plan, self.tables = plan, plan.tables()
-        self.fields = frozenset(PACKED_FIELDS)
-        self.index = {name: i for i, name in enumerate(plan.names)}
-        self.invalid = np.zeros(len(PACKED_FIELDS), dtype=np.bool_)
-        self.counters = np.zeros(len(plan.names), dtype=np.int64)
-        self.clamps = np.zeros(len(plan.signals), dtype=np.int64)
-        self.out = np.zeros((len(plan.names), 8), dtype=np.uint8)
-        self._due: dict[tuple[str, ...], np.ndarray] = {}
-
-    @classmethod
-    def for_packer(cls, packer: Packer, names: list[str]) -> "CompiledSensorFrames | None":
-        if PACKED_FIELDS[L.N_SENSORS:] != ("sim_time", "running"):
-            return None                                 # the kernel takes the clock after the reading
-        plan = plan_for(packer, WIRE, names, list(PACKED_FIELDS))
-        return None if plan is None else cls(plan)
-
-    def frames(self, packer: Packer, names: list[str], reading, t: float, invalid: frozenset):
-        if not names:
-            return []
-        key = tuple(names)
-        due = self._due.get(key)
-        if due is None:
-            due = self._due[key] = np.array([self.index[name] for name in names], dtype=np.int64)
-        if invalid:
-            self.invalid[:] = False
-            for f in invalid:
-                self.invalid[PACKED_FIELDS.index(f)] = True
-        counters, mine = packer._counters, self.counters
-        for name in names:
-            mine[self.index[name]] = counters[name]
-        if pack_frames(reading, t, 1.0, self.invalid, bool(invalid), due, mine, self.clamps, self.out,
-                       *self.tables):
-            self._count_clamps(packer)
-        for name in names:
-            counters[name] = int(mine[self.index[name]])
-        data, ids = self.out.tobytes(), self.plan.frame_ids
-        return [(ids[m], data[8 * j:8 * j + 8]) for j, m in enumerate(due.tolist())]
-
-    def _count_clamps(self, packer: Packer) -> None:
-        for r in np.flatnonzero(self.clamps):
-            key = self.plan.signals[r]
-            packer.clamped[key] = packer.clamped.get(key, 0) + int(self.clamps[r])
-        self.clamps[:] = 0

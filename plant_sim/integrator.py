@@ -16,7 +16,7 @@ import math
 
 from . import actuators
 from . import layout as L
-from .jit import njit
+from common.jit import njit
 from .layout import N_TYRE, T_J
 from .model import WS_ACC, WS_ROT, WS_TAU, WS_TBCAP, WS_XA, WS_XB, WS_YA, WS_YB, evaluate
 

@@ -26,7 +26,7 @@ from common.layout import Layout
 
 from . import actuators
 from . import layout as L
-from .jit import njit
+from common.jit import njit
 from .layout import N_TYRE, T_CX, T_CY, T_CZ, T_DX, T_DY, T_DZ, T_R0, T_RR, T_VN
 from .tmeasy import combined
 

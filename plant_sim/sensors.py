@@ -14,7 +14,7 @@ import numpy as np
 
 from . import layout as L
 from .faults import SensorFaults
-from .jit import njit
+from common.jit import njit
 from .model import N_WS, evaluate
 from .params import Sensors
 

@@ -13,7 +13,7 @@ from common.definitions import ROLLOVER_ROLL_RAD
 from . import layout as L
 from .driver import driver_step, new_driver_state
 from .integrator import step
-from .jit import njit
+from common.jit import njit
 from .model import N_WS
 from .pack import pack_vehicle
 from .params import Vehicle, load_vehicle

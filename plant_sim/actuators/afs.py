@@ -7,7 +7,7 @@ import math
 from common.wheels import is_front
 
 from .. import layout as L
-from ..jit import njit
+from common.jit import njit
 
 # its commanded input (carried by the signal layout.py names), and that input while the command is missing
 SAFE_INPUTS = {"afs_request": 0.0}

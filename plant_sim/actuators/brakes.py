@@ -9,7 +9,7 @@ from common.units import PA_PER_BAR, bar_to_pa
 from common.wheels import WHEELS
 
 from .. import layout as L
-from ..jit import njit
+from common.jit import njit
 
 # without commands no wheel is controlled: every wheel follows the master cylinder, the pedal still brakes
 SAFE_INPUTS = {**{f"brake_request_{w}": 0.0 for w in WHEELS}, **{f"brake_control_{w}": 0.0 for w in WHEELS}}

@@ -1,29 +1,27 @@
-"""The sensor frames packed in compiled code, from the tables of a `dbc.vectorpack.VectorPlan` (which says what
-each step is the same as)."""
+"""A node's frames packed in compiled code from one vector of its fields, by the tables of a
+`dbc.vectorpack.VectorPlan` (which says what each step is the same as)."""
 from __future__ import annotations
 
-from dbc.vectorpack import (ALWAYS_SET, F_CONSTANT, F_HI, F_LO, F_OFFSET, F_SCALE, F_UNIT_K, F_ZERO, FROM_FIELD,
-                            I_BITS, I_FIELD, I_MASK, I_RAW, I_SOURCE, I_START, I_UNIT, NO_BIT, QUALITY, RAW_DIV,
-                            RAW_ROUND, UNIT_DIV, UNIT_MUL)
+from common.jit import njit
 
-from .jit import njit
+from .vectorpack import (ALWAYS_SET, F_CONSTANT, F_HI, F_LO, F_OFFSET, F_SCALE, F_UNIT_K, F_ZERO, FROM_FIELD, I_BITS,
+                         I_FIELD, I_MASK, I_RAW, I_SOURCE, I_START, I_UNIT, NO_BIT, QUALITY, RAW_DIV, RAW_ROUND,
+                         UNIT_DIV, UNIT_MUL)
 
 
 @njit(cache=True)
-def pack_frames(reading, t, running, invalid, any_invalid, due, counters, clamps, out, row0, ints, floats, data_ids,
-                crc_table):
-    """Frames of the messages `due` (plan indices) into out[j, :8] from the fields (frames.PACKED_FIELDS: the
-    reading, then the clock t and running); `invalid[f]`: field f reported invalid (only read if `any_invalid`).
-    Advances each message's alive counter; counts each clamped signal in `clamps` and returns how many were."""
-    n, clamped = reading.size, 0
+def pack_frames(q, invalid, any_invalid, due, counters, clamps, out, row0, ints, floats, data_ids, crc_table):
+    """Frames of the messages `due` (plan indices) into out[j, :8] from the field vector q; `invalid[f]`: field f
+    reported invalid (only read if `any_invalid`). Advances each message's alive counter; counts each clamped
+    signal in `clamps` and returns how many were."""
+    clamped = 0
     for j in range(due.size):
         m = due[j]
         x = 0
         for r in range(row0[m], row0[m + 1]):
             src = ints[r, I_SOURCE]
             if src == FROM_FIELD:
-                f = ints[r, I_FIELD]
-                v = reading[f] if f < n else (t if f == n else running)
+                v = q[ints[r, I_FIELD]]
                 if ints[r, I_UNIT] == UNIT_MUL:
                     v = floats[r, F_UNIT_K] * v
                 elif ints[r, I_UNIT] == UNIT_DIV:

@@ -1,7 +1,7 @@
-"""The sensor frames packed in compiled code (plant_sim.frame_kernel, from dbc.vectorpack's plan) against the
-codec's Python path (Packer.encode of the wire's values) byte for byte, counters and clamp counts included, on
-random readings with out-of-range, infinite and NaN values and invalid sensors; and decoded by cantools to the
-values sent."""
+"""Frames packed in compiled code (dbc.compiled, dbc.frame_kernel, from dbc.vectorpack's plan) against the codec's
+Python path (Packer.encode of the wire's values) byte for byte, counters and clamp counts included: the plant's
+sensor frames on random readings with out-of-range, infinite and NaN values and invalid sensors, the ECU's
+commands on random outputs; and decoded by cantools to the values sent."""
 import random
 
 import numpy as np
@@ -11,6 +11,7 @@ from dbc.codec import load_database
 from dbc.vectorpack import plan_for
 from plant_sim import layout as L
 from plant_sim.frames import PACKED_FIELDS, SENSOR_SLOTS, PlantFrames
+from ecu.frames import EcuFrames
 from plant_sim.wire import WIRE
 
 
@@ -62,3 +63,21 @@ def test_a_field_outside_the_vector_keeps_the_python_path():
     names = list(frames.compiled.plan.names)
     assert plan_for(frames.packer, WIRE, names, list(PACKED_FIELDS)) is not None
     assert plan_for(frames.packer, WIRE, names, [f for f in PACKED_FIELDS if f != "yaw_rate"]) is None
+
+
+@pytest.mark.parametrize("key", [None, bytes(range(16))], ids=["plain", "secoc"])
+def test_compiled_commands_are_the_codecs(key):
+    ecu = EcuFrames("integrated", key)
+    compiled, fields = ecu.compiled, ecu.fields
+    assert compiled is not None
+    python = EcuFrames("integrated", key)
+    names = list(compiled.plan.names)
+    rng = np.random.default_rng(7)
+    for k in range(3000):
+        q = rng.normal(0, 1, len(fields)) * rng.choice([0.1, 10, 1e3, 1e6], len(fields))
+        if k % 5 == 0:
+            q[rng.integers(len(fields))] = np.nan
+        values = dict(zip(fields, q.tolist()))
+        assert compiled.frames(names, q) == python.encoded_frames(names, values), k
+    assert ecu.packer.clamped == python.packer.clamped and sum(ecu.packer.clamped.values()) > 1000
+    assert ecu.packer._counters == python.packer._counters

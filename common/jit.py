@@ -1,9 +1,9 @@
-"""numba for the plant's kernels, with a compile cache that follows the sources.
+"""numba for the project's kernels (the plant's model, the frame packer), with a compile cache that follows the
+sources.
 
 Numba's cache does not notice when a kernel's callees in other files change, so the cache lives in a directory
-named after a hash of the sources the kernels are built from (this package, `common`, and `dbc` whose constants
-the frame kernel reads): any edit gets a fresh cache. Only kernel modules import this one, so configuration never
-imports numba.
+named after a hash of the sources the kernels are built from (`plant_sim`, `common` and `dbc`): any edit gets a
+fresh cache. Only kernel modules import this one, so configuration never imports numba.
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from numba import njit
 
 __all__ = ["njit"]
 
-SOURCES = (Path(__file__).parent, Path(__file__).parents[1] / "common", Path(__file__).parents[1] / "dbc")
+SOURCES = tuple(Path(__file__).parents[1] / p for p in ("plant_sim", "common", "dbc"))
 
 
 def cache_dir() -> str:
