@@ -253,19 +253,18 @@ class FrictionEstimator:
         fits = [0.0] * len(self.grid)
         caps = [0.0] * len(self.grid)
         front, rear = ax.front.at(ay, load_f), ax.rear.at(ay, load_r)
+        # a braked wheel gives up lateral capacity to its brake force: each axle's characteristic is taken at the
+        # friction its wheels leave for cornering (the initial slope stays, the peak drops)
         wheels = self._wheels(x, ax_, ay) if any(x.brake_force) else None
+        shares_f = self._shares(wheels[:2]) if wheels else None
+        shares_r = self._shares(wheels[2:]) if wheels else None
         for k in range(len(self.grid) - 1, -1, -1):
             mu = self.grid[k]
             if used > t.skip_utilisation * mu:
                 caps[k] = self._capacity(used / mu)     # far beyond this friction's capacity: nothing else matters
                 continue
-            if wheels is not None:
-                # a braked wheel gives up lateral capacity to its brake force: each axle's characteristic is taken
-                # at the friction its wheels leave for cornering (the initial slope stays, the peak drops)
-                rf = self._share(wheels[:2], mu, t.brake_share_max)
-                rr = self._share(wheels[2:], mu, t.brake_share_max)
-            else:
-                rf = rr = 1.0
+            rf = shares_f[k] if shares_f else 1.0
+            rr = shares_r[k] if shares_r else 1.0
             af, uf, sens_f = front.slip(ff, mu * rf)
             ar, ur, sens_r = rear.slip(fr, mu * rr)
             pred = af - ar
@@ -323,18 +322,28 @@ class FrictionEstimator:
             out.append((fb, lat.peak_force(fz), lon.peak_force(fz)))
         return out
 
-    @staticmethod
-    def _share(pair: list[tuple], mu: float, most: float) -> float:
-        """The share of the axle's lateral capacity its wheels keep beside their brake forces at friction mu: a
-        friction ellipse per wheel, each wheel's capacities weighted by its lateral one; a brake force counts as
-        at most `most` of the wheel's longitudinal capacity (a tyre braked to its limit still pulls sideways:
-        TMeasy's force follows the slip's direction)."""
-        keep = total = 0.0
-        for fb, fy, fx in pair:
-            u = min(fb / (mu * fx), most)
-            keep += fy * math.sqrt(1.0 - u * u)
+    def _shares(self, pair: list[tuple]) -> list[float] | None:
+        """Per hypothesis, the share of the axle's lateral capacity its two wheels keep beside their brake forces:
+        a friction ellipse per wheel, each wheel's capacities weighted by its lateral one; a brake force counts as
+        at most brake_share_max of the wheel's longitudinal capacity (a tyre braked to its limit still pulls
+        sideways: TMeasy's force follows the slip's direction). None: neither wheel is braked."""
+        if not any(fb > 0.0 for fb, _, _ in pair):
+            return None
+        most = self.t.brake_share_max
+        total = 0.0
+        for _, fy, _ in pair:
             total += fy
-        return keep / total
+        out = []
+        for mu in self.grid:
+            keep = 0.0
+            for fb, fy, fx in pair:
+                if fb > 0.0:
+                    u = min(fb / (mu * fx), most)
+                    keep += fy * math.sqrt(1.0 - u * u)
+                else:
+                    keep += fy
+            out.append(keep / total)
+        return out
 
     def _axle(self, kin: float, need: float, force_tol: float, slip_tol: float, slide: float,
               steady: bool) -> float:

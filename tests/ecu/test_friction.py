@@ -101,17 +101,17 @@ def test_reset_goes_back_to_the_prior(vm):
     assert fe.update(straight()).mu == 1.0
 
 
-def test_a_braked_wheel_keeps_the_lateral_capacity_a_friction_ellipse_leaves():
+def test_a_braked_wheel_keeps_the_lateral_capacity_a_friction_ellipse_leaves(vm):
     """Each wheel's share on the ellipse (F_x/F_x,max)^2 + (F_y/F_y,max)^2 = 1, weighted by its lateral capacity;
     the brake force counted up to brake_share_max of the wheel's longitudinal capacity at that friction."""
-    share = FrictionEstimator._share
-    unbraked, light = [(0.0, 4000.0, 4400.0), (0.0, 2000.0, 2200.0)], 0.9
-    assert share(unbraked, 1.0, light) == 1.0
-    half = [(0.6 * 4400.0, 4000.0, 4400.0), (0.0, 2000.0, 2200.0)]         # 60 % of the outer wheel's grip
-    assert share(half, 1.0, light) == pytest.approx((4000.0 * 0.8 + 2000.0) / 6000.0)
-    assert share(half, 0.75, light) == pytest.approx((4000.0 * math.sqrt(1 - 0.8 ** 2) + 2000.0) / 6000.0)
-    locked = [(1e6, 4000.0, 4400.0), (1e6, 2000.0, 2200.0)]                 # beyond what either can carry
-    assert share(locked, 1.0, light) == pytest.approx(math.sqrt(1 - light ** 2))
+    fe = FrictionEstimator(vm, FrictionTuning(brake_share_max=0.9))
+    grid = list(fe.grid)
+    assert fe._shares([(0.0, 4000.0, 4400.0), (0.0, 2000.0, 2200.0)]) is None           # nothing braked
+    half = fe._shares([(0.6 * 4400.0, 4000.0, 4400.0), (0.0, 2000.0, 2200.0)])         # 60 % of the outer's grip
+    assert half[grid.index(1.0)] == pytest.approx((4000.0 * 0.8 + 2000.0) / 6000.0)
+    assert half[grid.index(0.8)] == pytest.approx((4000.0 * math.sqrt(1 - 0.75 ** 2) + 2000.0) / 6000.0)
+    locked = fe._shares([(1e6, 4000.0, 4400.0), (1e6, 2000.0, 2200.0)])                # beyond what either carries
+    assert locked == pytest.approx([math.sqrt(1 - 0.9 ** 2)] * len(grid))
 
 
 def test_wheel_slips_from_the_wheels_own_velocity(vm):
