@@ -124,8 +124,6 @@ class PlantProcess(Node):
     def _warm(self) -> None:
         """Compile (or load) the kernels before the start, on throwaway state."""
         warm_up()
-        run = self.run_
-        SensorCluster.for_run(run).read(run.x.copy(), run.u.copy(), self.sensor_period, run.t)
 
     # --- the wire --------------------------------------------------------------------------------------------
     def send(self, fid: int, data: bytes) -> None:

@@ -113,5 +113,10 @@ def simulate(scenario: Scenario, vehicle: Vehicle, step_s: float = DEFAULT_STEP_
 
 
 def warm_up() -> None:
-    """Compile (or load from cache) the kernels so that timing excludes compilation."""
-    Run(load_scenario("straight"), load_vehicle("sedan")).advance(5)
+    """Compile (or load from cache) the kernels so that timing excludes compilation: the model's, the sensor
+    reading's and the frame packer's."""
+    from .frames import PlantFrames
+    from .sensors import SensorCluster
+    run = Run(load_scenario("straight"), load_vehicle("sedan"))
+    run.advance(5)
+    PlantFrames().sensor_frames(SensorCluster.for_run(run).read(run.x.copy(), run.u.copy(), 0.01, run.t), run.t)
