@@ -99,7 +99,7 @@ def plan_for(packer: Packer, wire: Wire, messages: list[str], fields: list[str])
             if s.name in (spec.crc_signal, spec.counter_signal):
                 continue
             raw = _raw_op(s)
-            if raw is None:
+            if raw is None or s.length > 62:           # the kernel's raw values and masks are int64
                 return None
             bits = [NO_BIT] * 64
             if s.name in links:

@@ -23,6 +23,7 @@ from .wire import SAFE_INPUTS, WIRE
 SENSOR_SLOTS = dict(zip(L.SENSORS.slot_names(), range(L.N_SENSORS)))
 # the vector the sensor frames are packed from: the reading, then the clock (sensor_frames fills it in this order)
 PACKED_FIELDS = (*SENSOR_SLOTS, "sim_time", "running")
+ECHO_ID = frame_id(ECHOED_FRAME)
 INPUT_SLOTS = dict(zip(L.INPUT.slot_names(), range(L.N_INPUT)))
 
 
@@ -68,11 +69,9 @@ class PlantFrames:
         else:
             out = self.encoded_frames(names, reading, t, invalid)
         for fid, data in out:
-            if fid == self.compiled_echo_id:
+            if fid == ECHO_ID:
                 self.dyn_counter = data[1] & 0x0F
         return self.auth.signed(out, t)
-
-    compiled_echo_id = frame_id(ECHOED_FRAME)
 
     def encoded_frames(self, names: list[str], reading, t: float, invalid: frozenset) -> list[tuple[int, bytes]]:
         """The frames `names` through the codec's Python path (Packer.encode of the wire's values)."""
