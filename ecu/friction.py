@@ -305,22 +305,26 @@ class FrictionEstimator:
     def _wheels(self, x: FrictionInputs, ax_: float, ay: float) -> list[tuple]:
         """Each wheel's brake force with its peak lateral and longitudinal forces at friction 1, at its load (the
         accelerations' load transfers)."""
-        vm, axl = self.vm, self.axles
-        m, h, wb = vm.mass_kg, vm.cg_height_m, vm.wheelbase_m
-        shift = -m * ax_ * h / (2 * wb)
-        fz0f, fz0r = vm.static_wheel_load_n
-        lat_f, lat_r = vm.lat_load_transfer_front_kg * ay, vm.lat_load_transfer_rear_kg * ay
-        loads = (fz0f + shift - lat_f, fz0f + shift + lat_f, fz0r - shift - lat_r, fz0r - shift + lat_r)
+        axl = self.axles
         # the tyres pass on no more than the deceleration shows (a wheel spinning down, the forces' build-up)
         total = sum(x.brake_force)
-        scale = min(1.0, max(-m * ax_, 0.0) / total) if total > 0.0 else 0.0
+        scale = min(1.0, max(-self.vm.mass_kg * ax_, 0.0) / total) if total > 0.0 else 0.0
         out = []
-        for i, (fb, fz) in enumerate(zip(x.brake_force, loads)):
+        for i, (fb, fz) in enumerate(zip(x.brake_force, self._loads(ax_, ay))):
             fz = max(fz, 50.0)
             fb *= scale
             lat, lon = (axl.front.curve, axl.long_front) if i < 2 else (axl.rear.curve, axl.long_rear)
             out.append((fb, lat.peak_force(fz), lon.peak_force(fz)))
         return out
+
+    def _loads(self, ax_: float, ay: float) -> tuple[float, float, float, float]:
+        """Each wheel's load (fl, fr, rl, rr) under the accelerations' transfers: braking (a_x < 0) loads the
+        front, a left turn (a_y > 0) the right wheels."""
+        vm = self.vm
+        shift = -vm.mass_kg * ax_ * vm.cg_height_m / (2 * vm.wheelbase_m)
+        fz0f, fz0r = vm.static_wheel_load_n
+        lat_f, lat_r = vm.lat_load_transfer_front_kg * ay, vm.lat_load_transfer_rear_kg * ay
+        return fz0f + shift - lat_f, fz0f + shift + lat_f, fz0r - shift - lat_r, fz0r - shift + lat_r
 
     def _shares(self, pair: list[tuple]) -> list[float] | None:
         """Per hypothesis, the share of the axle's lateral capacity its two wheels keep beside their brake forces:
@@ -387,14 +391,9 @@ class FrictionEstimator:
         vm, t, ax = self.vm, self.t, self.axles
         if not x.braking or max(x.wheel_slip) < t.long_min_slip or -ax_ < t.long_min_decel_mps2:
             return
-        m, h, wb = vm.mass_kg, vm.cg_height_m, vm.wheelbase_m
-        shift = -m * ax_ * h / (2 * wb)                     # braking (a_x < 0) loads the front
-        fz0f, fz0r = vm.static_wheel_load_n
-        lat_f = vm.lat_load_transfer_front_kg * x.lat_accel
-        lat_r = vm.lat_load_transfer_rear_kg * x.lat_accel
-        loads = (fz0f + shift - lat_f, fz0f + shift + lat_f, fz0r - shift - lat_r, fz0r - shift + lat_r)
+        m = vm.mass_kg
         curves = (ax.long_front, ax.long_front, ax.long_rear, ax.long_rear)
-        params = [c.at(max(fz, 50.0)) for c, fz in zip(curves, loads)]
+        params = [c.at(max(fz, 50.0)) for c, fz in zip(curves, self._loads(ax_, x.lat_accel))]
         measured = -m * ax_                               # braking force sum, positive braking
         tol0 = t.long_error_g * m * G
         for k, mu in enumerate(self.grid):
