@@ -46,9 +46,10 @@ def start_ecu(spec: str, out) -> subprocess.Popen:
     raise AssertionError(f"the ECU ended before it was ready: {proc.wait(10)}")
 
 
-def play_plant(bus: can.BusABC, t0: float) -> list[float]:
-    """Sensor cycles every 10 ms with the scripted faults; the send times of the dynamics frames."""
-    frames, sent = PlantFrames(), []
+def play_plant(bus: can.BusABC, t0: float, frames: PlantFrames) -> list[float]:
+    """Sensor cycles every 10 ms with the scripted faults; the send times of the dynamics frames. `frames` is
+    built before the start, as a plant's are before it is ready (its compiled packer loaded)."""
+    sent = []
     rk = RateKeeper(0.01, t0, "catch_up")
     while True:
         k = rk.wait()
@@ -78,11 +79,12 @@ def msg(fid: int, data: bytes) -> can.Message:
 def test_ecu_process_counts_bus_faults_stops_control_and_resumes(udp_spec, tmp_path):
     proc = start_ecu(udp_spec, tmp_path)
     bus, _ = open_bus(udp_spec, node="plant")
+    frames = PlantFrames()
     try:
         t0 = time.monotonic() + 0.2
         proc.stdin.write(f"START {t0!r}\n")
         proc.stdin.close()
-        sent = play_plant(bus, t0)
+        sent = play_plant(bus, t0, frames)
         assert proc.wait(20) == 0
     finally:
         bus.shutdown()
