@@ -71,7 +71,8 @@ class EcuCore:
             return self._fault(inp, faults)
         wheel_pressure = self.hydraulics.update(dt)
         braked = tuple(p > bar_to_pa(tu.estimation.braked_wheel_bar) for p in wheel_pressure)
-        brake_moment = self.brakes.moment_of(wheel_pressure)
+        brake_force = self.brakes.forces_of(wheel_pressure)
+        brake_moment = self.brakes.moment_of(wheel_pressure, brake_force)
         if self.implausible:
             return self._degraded(inp, wheel_pressure, braked)
         delta_driver = vm.road_wheel(inp.handwheel)
@@ -90,8 +91,7 @@ class EcuCore:
         motion = wheel_motion(vm, v, beta, inp.yaw_rate, delta_driver + self.afs.command, inp.wheel_speed)
         fe = self.friction.update(FrictionInputs(
             dt, v, inp.yaw_rate, est.lat_accel_mps2, inp.long_accel, delta_driver + self.afs.command, beta,
-            motion.slip, any(braked), est.yaw_accel_radps2, est.beta_error_rad, brake_moment,
-            tuple(p * self.brakes.gain(i) for i, p in enumerate(wheel_pressure))))
+            motion.slip, any(braked), est.yaw_accel_radps2, est.beta_error_rad, brake_moment, brake_force))
         mu = self.mu = fe.mu
         caps = tuple(c if a else math.inf for a, c in zip(self.abs.active, self.abs.cap)) if self.abs else \
             (math.inf,) * 4

@@ -100,6 +100,12 @@ class BrakeAllocator:
         return (vm.brake_gain_front_nmpbar if is_front(i) else vm.brake_gain_rear_nmpbar) / PA_PER_BAR / \
             vm.wheel_radius_m
 
-    def moment_of(self, pressure: list[float]) -> float:
-        """The yaw moment (N m) that these pressures produce, as the allocation assumes."""
-        return sum(p * self.gain(i) * y for i, (p, y) in enumerate(zip(pressure, self.vm.wheel_y_m)))
+    def forces_of(self, pressure: list[float]) -> tuple[float, ...]:
+        """Each wheel's brake force (N) at these pressures."""
+        return tuple(p * self.gain(i) for i, p in enumerate(pressure))
+
+    def moment_of(self, pressure: list[float], forces: tuple[float, ...] | None = None) -> float:
+        """The yaw moment (N m) that these pressures produce, as the allocation assumes (`forces`: their brake
+        forces, if already known)."""
+        forces = self.forces_of(pressure) if forces is None else forces
+        return sum(f * y for f, y in zip(forces, self.vm.wheel_y_m))
