@@ -7,7 +7,7 @@ same float operations in the same order (the unit's one multiplication or divisi
 half-to-even rounding), the same saturation (a value outside the signal's range is clamped and counted, a NaN
 sent as the signal's zero) and the same E2E P02 counter and CRC. `plan_for` builds it only where that holds: a
 message the generated codec leaves to cantools, or a unit conversion that is not one factor, gets None and keeps
-the Python path (tests/dbc/test_vectorpack.py checks the compiled packing against it and cantools).
+the Python path (tests/dbc/test_compiled.py checks the compiled packing against it and cantools).
 """
 from __future__ import annotations
 
@@ -38,33 +38,14 @@ class VectorPlan:
     frame_ids: tuple[int, ...]
     signals: tuple[str, ...]           # "Message.Signal" of each row, for the clamp counts
     row0: np.ndarray                   # message m's rows: row0[m]:row0[m + 1]
-    source: np.ndarray                 # FROM_FIELD, CONSTANT or QUALITY
-    field: np.ndarray                  # the field index of a FROM_FIELD row
-    constant: np.ndarray               # a CONSTANT row's value; a QUALITY row's all-valid value
-    bits: np.ndarray                   # a QUALITY row's field per bit (ALWAYS_SET, NO_BIT)
-    unit_op: np.ndarray
-    unit_k: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-    zero: np.ndarray
-    raw_op: np.ndarray
-    scale: np.ndarray
-    offset: np.ndarray
-    start: np.ndarray
-    mask: np.ndarray
+    ints: np.ndarray                   # per row its I_* columns, then its field per quality bit (ALWAYS_SET, NO_BIT)
+    floats: np.ndarray                 # per row its F_* columns
     data_ids: np.ndarray               # (messages, 16)
 
-    def index(self, name: str) -> int:
-        return self.names.index(name)
-
     def tables(self) -> tuple[np.ndarray, ...]:
-        """What the compiled packer takes: row0, the int table (I_*), the float table (F_*), the data IDs and the
+        """What the compiled packer takes, after its state: row0, the int and float tables, the data IDs and the
         CRC table."""
-        ints = np.column_stack([self.source, self.field, self.unit_op, self.raw_op, self.start, self.mask,
-                                self.bits]).astype(np.int64)
-        floats = np.column_stack([self.constant, self.unit_k, self.lo, self.hi, self.zero, self.scale,
-                                  self.offset]).astype(np.float64)
-        return self.row0, ints, floats, self.data_ids, CRC_TABLE
+        return self.row0, self.ints, self.floats, self.data_ids, CRC_TABLE
 
 
 def _unit_op(factor) -> tuple[int, float]:
@@ -86,7 +67,7 @@ def plan_for(packer: Packer, wire: Wire, messages: list[str], fields: list[str])
     """The plan of `messages` (sent by the packer's node, linked in `wire`) from a vector laid out as `fields`;
     None if any of them cannot be packed this way."""
     index = {f: i for i, f in enumerate(fields)}
-    rows: list[tuple] = []
+    signals, ints, floats = [], [], []
     row0, ids, frame_ids = [0], [], []
     for name in messages:
         spec = packer._specs[name]
@@ -114,15 +95,15 @@ def plan_for(packer: Packer, wire: Wire, messages: list[str], fields: list[str])
             else:                                  # an all-valid value, or a payload signal nobody links: its zero
                 src, fld, uop, uk = CONSTANT, -1, UNIT_NONE, 1.0
                 const = float(valid.get(s.name, spec.zero[s.name]))
+            op, scale, offset = raw
             lo, hi = spec.limits[s.name]
-            rows.append((f"{name}.{s.name}", src, fld, const, bits, uop, uk, lo, hi, spec.zero[s.name], *raw,
-                         s.start, (1 << s.length) - 1))
-        row0.append(len(rows))
+            signals.append(f"{name}.{s.name}")
+            ints.append([src, fld, uop, op, s.start, (1 << s.length) - 1, *bits])        # the I_* order
+            floats.append([const, uk, lo, hi, spec.zero[s.name], scale, offset])       # the F_* order
+        row0.append(len(signals))
         ids.append(spec.data_ids)
         frame_ids.append(spec.frame_id)
-    col = list(zip(*rows)) if rows else [()] * 15
-    f64, i64 = (lambda k: np.array(col[k], dtype=np.float64)), (lambda k: np.array(col[k], dtype=np.int64))
-    return VectorPlan(tuple(messages), tuple(frame_ids), tuple(col[0]), np.array(row0, dtype=np.int64), i64(1),
-                      i64(2), f64(3), np.array(col[4], dtype=np.int64).reshape(len(rows), 64), i64(5), f64(6),
-                      f64(7), f64(8), f64(9), i64(10), f64(11), f64(12), i64(13), i64(14),
+    return VectorPlan(tuple(messages), tuple(frame_ids), tuple(signals), np.array(row0, dtype=np.int64),
+                      np.array(ints, dtype=np.int64).reshape(len(signals), I_BITS + 64),
+                      np.array(floats, dtype=np.float64).reshape(len(signals), F_OFFSET + 1),
                       np.array(ids, dtype=np.int64).reshape(len(messages), 16))
