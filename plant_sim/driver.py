@@ -10,8 +10,9 @@ import math
 
 import numpy as np
 
-from . import layout as L
 from common.jit import njit
+
+from . import layout as L
 from .layout import (D_AMP, D_BRAKE_END, D_BRAKE_P, D_BRAKE_RATE, D_BRAKE_START, D_CYCLES, D_DWELL, D_FF_PREVIEW,
                      D_FREQ, D_GAIN, D_HW_MAX, D_HW_RATE_MAX, D_KI, D_KP, D_KUS, D_POINT, D_RATE, D_RATIO, D_RELEASE,
                      D_SPEED_MODE, D_START, D_STEER_LAG, D_STEER_TYPE, D_TARGET, D_WHEELBASE, DS_HW, DS_SPEED_INT,

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import math
 
+from common.jit import njit
+
 from . import actuators
 from . import layout as L
-from common.jit import njit
 from .layout import N_TYRE, T_J
 from .model import WS_ACC, WS_ROT, WS_TAU, WS_TBCAP, WS_XA, WS_XB, WS_YA, WS_YB, evaluate
 

@@ -22,11 +22,11 @@ from __future__ import annotations
 
 import math
 
+from common.jit import njit
 from common.layout import Layout
 
 from . import actuators
 from . import layout as L
-from common.jit import njit
 from .layout import N_TYRE, T_CX, T_CY, T_CZ, T_DX, T_DY, T_DZ, T_R0, T_RR, T_VN
 from .tmeasy import combined
 

@@ -12,9 +12,10 @@ import math
 
 import numpy as np
 
+from common.jit import njit
+
 from . import layout as L
 from .faults import SensorFaults
-from common.jit import njit
 from .model import N_WS, evaluate
 from .params import Sensors
 

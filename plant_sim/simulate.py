@@ -9,11 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 from common.definitions import ROLLOVER_ROLL_RAD
+from common.jit import njit
 
 from . import layout as L
 from .driver import driver_step, new_driver_state
 from .integrator import step
-from common.jit import njit
 from .model import N_WS
 from .pack import pack_vehicle
 from .params import Vehicle, load_vehicle

@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import math
 
+from common.jit import njit
+
 from . import layout as L
 from . import tyre_params
-from common.jit import njit
 from .layout import DF0, FM, FS, SM, SS, T_MUREF, T_X, T_Y
 
 SMALL_SLIP = 1e-9

@@ -7,6 +7,7 @@ Adding one: its fields in `plant_sim/layout.py`, a module here, and one line in 
 from __future__ import annotations
 
 from common.jit import njit
+
 from . import afs, brakes
 
 ACTUATORS = (afs, brakes)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import math
 
+from common.jit import njit
 from common.wheels import is_front
 
 from .. import layout as L
-from common.jit import njit
 
 # its commanded input (carried by the signal layout.py names), and that input while the command is missing
 SAFE_INPUTS = {"afs_request": 0.0}

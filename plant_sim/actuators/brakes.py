@@ -5,11 +5,11 @@ or above it (the pump builds: ESP). The brake torque (gain times pressure) is wh
 the wheel's spin as dry friction."""
 from __future__ import annotations
 
+from common.jit import njit
 from common.units import PA_PER_BAR, bar_to_pa
 from common.wheels import WHEELS
 
 from .. import layout as L
-from common.jit import njit
 
 # without commands no wheel is controlled: every wheel follows the master cylinder, the pedal still brakes
 SAFE_INPUTS = {**{f"brake_request_{w}": 0.0 for w in WHEELS}, **{f"brake_control_{w}": 0.0 for w in WHEELS}}
