@@ -8,9 +8,10 @@ modes brake single wheels; the estimator takes each braked wheel's lateral capac
 marked below, each with its measured figure: braking in a steady turn, on 0.6 the estimate stays at the prior for
 about 2.2-2.6 s at three quarters of the friction (in mode `none` too: the tyres' curve tells the frictions apart
 only near the limit; there the hypotheses' yaw responses differ by less than 0.1 deg and each axle's slip angle by
-about 0.5 deg, the sideslip estimate's own uncertainty, so the evidence gathers at about 1.3 nats/s), and on a dry road with the controllers acting the braking's onset shows more understeer
-than the model, which the hypotheses with a saturated rear explain (a dry road taken for 0.7-0.8 for about 3 s);
-and the SUV's lane change with allocation. Strict: a case that starts to pass fails here until its mark is
+about 0.5 deg, the sideslip estimate's own uncertainty, so the evidence gathers at about 1.3 nats/s), and on a dry
+road with the controllers acting the braking's onset shows more understeer than the model, which the hypotheses
+with a saturated rear explain (a dry road taken for 0.7-0.8 for about 3 s); and the SUV's lane change with
+allocation. Strict: a case that starts to pass fails here until its mark is
 removed."""
 from __future__ import annotations
 
