@@ -57,19 +57,32 @@ def rollover(c: dict) -> dict:
     return {"rolled_over": bool(over.size), "time_s": float(c["time_s"][over[0]]) if over.size else None}
 
 
-def peak_sideslip_rad(c: dict) -> float:
-    """The largest |sideslip| while moving (at rest it is undefined: common.definitions)."""
-    moving = c["speed_mps"] > MOVING_SPEED_MPS
+def peak_sideslip_rad(c: dict, until_s: float = math.inf) -> float:
+    """The largest |sideslip| while moving (at rest it is undefined: common.definitions), up to until_s."""
+    moving = (c["speed_mps"] > MOVING_SPEED_MPS) & (c["time_s"] <= until_s)
     return float(np.max(np.abs(c["sideslip_rad"][moving]), initial=0.0))
+
+
+def manoeuvre_end_s(c: dict, sc: Scenario) -> float:
+    """Where the response KPIs (yaw-rate error, peak sideslip) stop: on the ISO 3888-2 course the first sample whose
+    CG is past the exit lane's end, because the standard judges the passage of the course and past it the driver has
+    no lane to hold (a car the ESC slowed, turning back at full lock at walking pace, has a sideslip of geometry,
+    not of instability); else, and on a course never left, the run's end. Spin and rollover count over the run."""
+    if sc.course is None or sc.course.type != "iso3888_2":
+        return math.inf
+    past = np.flatnonzero(c["x_m"] > sc.course.start_x_m + course.COURSE_LENGTH_M)
+    return float(c["time_s"][past[0]]) if past.size else math.inf
 
 
 def spun(c: dict) -> bool:
     return peak_sideslip_rad(c) > SPIN_SIDESLIP_RAD
 
 
-def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
+def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float, end_s: float = math.inf) -> dict:
+    """The general KPIs; the response ones (yaw-rate error, peak sideslip, AFS use) over the manoeuvre, from the
+    start of steering to end_s (manoeuvre_end_s), the others over the run."""
     t = c["time_s"]
-    sel = t >= start_s
+    sel = (t >= start_s) & (t <= end_s)
     steered = bool(sel.any())                       # False when the run ended before the steering began
     err = (c["yaw_rate_radps"] - reference_yaw_rate(c, vm, ref))[sel]
     p = np.column_stack([c[f"brake_pressure_{w}_pa"] for w in WHEELS])
@@ -78,7 +91,7 @@ def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
     esp_p = np.column_stack([c[f"brake_request_{w}_pa"] for w in WHEELS])
     dt = t[1] - t[0]
     afs = c["afs_angle_rad"][sel]
-    peak_beta = peak_sideslip_rad(c)
+    peak_beta = peak_sideslip_rad(c, end_s)
     return {
         "yaw_rate_rms_error_dps": math.degrees(float(np.sqrt(np.mean(err ** 2)))) if steered else None,
         "yaw_rate_max_error_dps": math.degrees(float(np.max(np.abs(err)))) if steered else None,
@@ -92,7 +105,7 @@ def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float) -> dict:
         "brake_energy_kj": float(np.sum(np.abs(tb * om)) * dt / 1e3),
         "peak_lat_accel_mps2": float(np.max(np.abs(c["ay_mps2"]))),
         "peak_roll_deg": math.degrees(float(np.max(np.abs(c["roll_rad"])))),
-        "spun": peak_beta > SPIN_SIDESLIP_RAD,
+        "spun": spun(c),
         "rolled_over": rollover(c)["rolled_over"],
     }
 

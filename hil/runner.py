@@ -73,7 +73,8 @@ def report_for(setup: Setup, cols: dict, vm: VehicleModel, a_deg: float | None =
     """The KPIs of a run's truth columns; `vm` is the ECU's view of the vehicle (its reference model); `ecu_rows`
     (ecu.csv's) tell when the ECU flagged an injected sensor fault."""
     sc, veh = setup.scenario, setup.vehicle
-    rep = {**header(setup), "kpi": kpi.general(cols, vm, kpi.KPI_REFERENCE, sc.steering.start_s)}
+    rep = {**header(setup), "kpi": kpi.general(cols, vm, kpi.KPI_REFERENCE, sc.steering.start_s,
+                                               kpi.manoeuvre_end_s(cols, sc))}
     rep.update(standards.metrics(cols, sc, veh, amplitude(setup), a_deg))
     rep["rollover"] = kpi.rollover(cols)
     if sc.sensor_faults:

@@ -14,7 +14,8 @@ import pytest
 from ecu.reference import Reference
 from ecu.vehicle_model import VehicleModel
 from hil import standards
-from hil.kpi import braking, find_a, fmvss126, general, iso3888_2, iso7401, sliding_friction, swd_times
+from hil.kpi import (braking, find_a, fmvss126, general, iso3888_2, iso7401, manoeuvre_end_s, sliding_friction,
+                     swd_times)
 from plant_sim import course
 from plant_sim.params import load_vehicle
 from plant_sim.scenario import load_scenario
@@ -126,6 +127,29 @@ def test_peaks_speeds_and_the_spin_flag():
 
 def replace_column(c: dict, name: str, value: np.ndarray) -> dict:
     return {**c, name: value}
+
+
+def test_a_course_run_is_judged_over_the_course_and_a_spin_over_the_run():
+    """ISO 3888-2 judges the passage of the course: the response KPIs stop at the first sample whose CG is past the
+    exit lane's end. A sideslip and a yaw-rate error after it do not count; a spin after it does."""
+    sc = load_scenario("iso3888_2")
+    end_x = sc.course.start_x_m + course.COURSE_LENGTH_M
+    t = np.round(np.arange(0.0, 8.0, 0.01), 10)
+    x = 20.0 * t                                            # past the end at 5.05 s on the default course (101 m)
+    inside, after = np.exp(-((t - 3.0) / 0.2) ** 2), np.exp(-((t - 6.5) / 0.2) ** 2)
+    beta = math.radians(3.0) * inside + math.radians(8.0) * after
+    yaw = np.where(t > 5.5, 0.2, 0.0)                       # the reference is 0 (no steering): an error after it
+    c = columns(t, x_m=x, sideslip_rad=beta, yaw_rate_radps=yaw)
+    end = manoeuvre_end_s(c, sc)
+    assert end == pytest.approx(t[np.flatnonzero(x > end_x)[0]]) and end < 5.5
+    k = general(c, VM, Reference(), 1.0, end)
+    assert k["peak_sideslip_deg"] == pytest.approx(3.0)
+    assert k["yaw_rate_rms_error_dps"] == pytest.approx(0.0, abs=1e-12)
+    assert general(c, VM, Reference(), 1.0)["peak_sideslip_deg"] == pytest.approx(8.0)    # the whole run
+    spin = replace_column(c, "sideslip_rad", beta + math.radians(31.0) * after)
+    assert general(spin, VM, Reference(), 1.0, end)["spun"] is True
+    assert manoeuvre_end_s(replace_column(c, "x_m", np.minimum(x, end_x)), sc) == math.inf    # never left it
+    assert manoeuvre_end_s(c, load_scenario("fmvss126_swd")) == math.inf                    # no course
 
 
 def test_a_run_that_ends_before_the_steering_has_no_yaw_error():
