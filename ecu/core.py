@@ -33,7 +33,7 @@ from .friction import FrictionEstimator, FrictionInputs
 from .hydraulics import WheelPressures
 from .modes import Demand, Situation, mode_class
 from .plausibility import PlausibilityMonitor, abs_only, sensor_mask
-from .reference import desired_yaw_rate, sideslip_bound
+from .reference import desired_yaw_rate, sideslip_bound, steady_sideslip
 from .signals import Commands, CycleLog, Faults, Inputs, Outputs
 from .split import SplitMoment, equivalent_steer, intended_steer
 from .traction import TractionControl
@@ -118,7 +118,8 @@ class EcuCore:
             v < kmh_to_mps(tu.reference.min_speed_kmh), mu=mu, beta_bound=beta_bound, front_slip=alpha_f,
             authority=authority(alpha_f, mu, tu.authority), lat_accel=est.lat_accel_mps2, long_accel=inp.long_accel,
             yaw_accel=est.yaw_accel_radps2, master_pressure=inp.master_pressure, abs_cap=caps,
-            base_pressure=base, split_steer=feed_forward))
+            base_pressure=base, split_steer=feed_forward,
+            beta_excess=beta - steady_sideslip(vm, v, est.lat_accel_mps2)))
         if self.monitor.suspect:
             d = Demand()                # the yaw rate is in doubt this cycle: no intervention on it
         afs_cmd = self.afs.update(d.afs_target, e_r, dt)

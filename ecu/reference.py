@@ -1,5 +1,6 @@
 """Driver intention: the desired yaw rate of the linear single-track model (eq. 15), bounded by friction, and the
-desired sideslip (zero, eq. 16 ff.) with its bound."""
+desired sideslip (zero, eq. 16 ff.) with its bound; and the sideslip the linear car has in a steady turn, which
+the sideslip triggers of the steering modes look past."""
 from __future__ import annotations
 
 import math
@@ -31,3 +32,12 @@ def desired_yaw_rate(road_wheel_rad: float, speed_mps: float, vm: VehicleModel, 
 
 def sideslip_bound(ref: Reference, friction: float | None = None) -> float:
     return math.atan(ref.sideslip_bound_factor * (ref.friction if friction is None else friction) * G)
+
+
+def steady_sideslip(vm: VehicleModel, speed_mps: float, lat_accel: float) -> float:
+    """The linear single-track car's steady-state sideslip at this lateral acceleration (REFERENCE: with R = v^2/a_y,
+    beta = l_r / R - m l_f v^2 / (L c_r R)), a_y (l_r / v^2 - m l_f / (L c_r)); negative in a left turn beyond the
+    tangent speed. A stable car in a steady turn has it (the sedan at 25 m/s and 6 m/s^2: -0.54 deg; near the
+    limit its tyres' progression adds as much again)."""
+    v = max(speed_mps, 1.0)
+    return lat_accel * (vm.lr_m / (v * v) - vm.mass_kg * vm.lf_m / (vm.wheelbase_m * vm.cornering_stiffness_rear_npr))

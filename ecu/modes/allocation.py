@@ -85,7 +85,7 @@ class Allocation(Mode):
 
     def step(self, s: Situation) -> Demand:
         t, vm = self.tuning.allocation, self.vm
-        trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
+        trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)   # as the AFS's
         if not (self.act.update(trig, s.dt) and not s.slow):
             return Demand(s.split_steer or None, afs_authority=s.authority)
         m = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error, s.yaw_error_rate,

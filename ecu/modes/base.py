@@ -35,6 +35,7 @@ class Situation:
     abs_cap: tuple = (float("inf"),) * 4     # what ABS lets each wheel have, Pa
     base_pressure: tuple = (0.0,) * 4        # the driver's pressure as ABS lets it through, per wheel, Pa
     split_steer: float = 0.0     # the AFS feed-forward against a split-friction brake moment (ecu.split), rad
+    beta_excess: float = 0.0     # the sideslip beyond the linear car's steady one at lat_accel (reference)
 
 
 @dataclass

@@ -42,7 +42,7 @@ class Integrated(Mode):
 
     def step(self, s: Situation) -> Demand:
         t = self.tuning.integrated
-        trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
+        trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)   # as the AFS's
         if not (self.act.update(trig, s.dt) and not s.slow):
             return Demand(s.split_steer or None, afs_authority=s.authority)
         vm = self.vm

@@ -62,8 +62,11 @@ class Parallel(Mode):
 
 
 def afs_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
-    """The standalone AFS law, when its activation (eqs. 20-21, with its hold) says so."""
-    trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
+    """The standalone AFS law, when its activation (eqs. 20-21, with its hold) says so. Eq. 21 takes the sideslip
+    beyond the linear car's steady one: its 1 deg threshold is within what a stable car has in a steady turn near
+    the limit, where a countersteer only takes the turn away (the ESP's 4.8 deg is beyond it and takes the
+    sideslip itself)."""
+    trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)
     d.afs_on = act.update(trig, s.dt) and not s.slow
     if d.afs_on:
         d.afs_target = mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate) + s.split_steer

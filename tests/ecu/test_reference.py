@@ -1,0 +1,65 @@
+"""The reference quantities against the linear single-track model they come from: the steady-state sideslip of a
+turn against the model's own steady state, solved from its two equations; and what the steering modes' sideslip
+trigger (eq. 21) does with it: it counts from the steady sideslip, not from zero."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ecu.calibration import load_tuning
+from ecu.core import EcuCore
+from ecu.modes.base import Situation
+from ecu.reference import steady_sideslip
+from hil.calibrate import vehicle_model
+from plant_sim.params import load_vehicle
+
+
+@pytest.fixture(scope="module")
+def vm():
+    return vehicle_model(load_vehicle("sedan"))
+
+
+def single_track_steady(vm, v: float, delta: float) -> tuple[float, float]:
+    """REFERENCE: the linear single-track model's steady state (beta' = r' = 0) for a front steer delta:
+    m v (beta' + r) = -c_f (beta + l_f r / v - delta) - c_r (beta - l_r r / v),
+    I_z r' = -l_f c_f (beta + l_f r / v - delta) + l_r c_r (beta - l_r r / v)."""
+    cf, cr, lf, lr, m = (vm.cornering_stiffness_front_npr, vm.cornering_stiffness_rear_npr, vm.lf_m, vm.lr_m,
+                         vm.mass_kg)
+    a = np.array([[cf + cr, m * v + (cf * lf - cr * lr) / v],
+                  [lf * cf - lr * cr, (lf * lf * cf + lr * lr * cr) / v]])
+    beta, r = np.linalg.solve(a, np.array([cf * delta, lf * cf * delta]))
+    return float(beta), float(r)
+
+
+@pytest.mark.parametrize("v", [8.0, 15.0, 22.0, 30.0, 40.0])
+@pytest.mark.parametrize("delta_deg", [-2.0, 0.5, 1.5])
+def test_steady_sideslip_is_the_single_track_steady_state(vm, v, delta_deg):
+    beta, r = single_track_steady(vm, v, math.radians(delta_deg))
+    assert steady_sideslip(vm, v, v * r) == pytest.approx(beta, rel=1e-9, abs=1e-12)    # a_y = v r when steady
+
+
+def test_steady_sideslip_changes_sign_at_the_tangent_speed(vm):
+    v_t = math.sqrt(vm.lr_m * vm.wheelbase_m * vm.cornering_stiffness_rear_npr / (vm.mass_kg * vm.lf_m))
+    assert steady_sideslip(vm, 0.9 * v_t, 3.0) > 0.0 > steady_sideslip(vm, 1.1 * v_t, 3.0)
+
+
+def situation(vm, beta: float, beta_rate: float, v: float = 25.0, a_y: float = 6.0) -> Situation:
+    """A steady left turn with the yaw rate on the reference: only eq. 21 can trigger."""
+    r = a_y / v
+    return Situation(dt=0.01, speed=v, yaw_rate=r, ref_yaw_rate=r, yaw_error=0.0, yaw_error_rate=0.0, beta=beta,
+                     beta_rate=beta_rate, oversteer=False, road_wheel_driver=0.02, slow=False, lat_accel=a_y,
+                     beta_excess=beta - steady_sideslip(vm, v, a_y))
+
+
+@pytest.mark.parametrize("mode", ["afs", "parallel", "integrated", "allocation"])
+def test_the_steering_modes_look_past_the_steady_sideslip(vm, mode):
+    natural = steady_sideslip(vm, 25.0, 6.0)
+    threshold = math.radians(load_tuning().afs.activation.sideslip_deg)
+    within = natural - 0.9 * threshold              # beyond eq. 21's threshold as a raw sideslip, and growing
+    assert within < -threshold
+    calm = EcuCore(mode, vm, load_tuning()).mode.step(situation(vm, within, -0.01))
+    assert not calm.afs_on and calm.afs_target is None
+    sliding = EcuCore(mode, vm, load_tuning()).mode.step(situation(vm, natural - 1.5 * threshold, -0.01))
+    assert sliding.afs_on
