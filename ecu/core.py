@@ -33,7 +33,7 @@ from .friction import FrictionEstimator, FrictionInputs
 from .hydraulics import WheelPressures
 from .modes import Demand, Situation, mode_class
 from .plausibility import PlausibilityMonitor, abs_only, sensor_mask
-from .reference import desired_yaw_rate, sideslip_bound, steady_sideslip
+from .reference import desired_yaw_rate, lag, sideslip_bound, steady_sideslip, yaw_error
 from .signals import Commands, CycleLog, Faults, Inputs, Outputs
 from .split import SplitMoment, equivalent_steer, intended_steer
 from .traction import TractionControl
@@ -57,6 +57,7 @@ class EcuCore:
         self.traction = TractionControl(tuning.traction) if cls.actuates else None
         self.mode = cls(tuning, vm, self.afs, self.brakes)
         self.yaw_error_prev = 0.0
+        self.r_lagged: float | None = None     # the reference through reference.understeer_lag_s
         self.cycles = 0
         self.hydraulics = WheelPressures(vm)
         self.split = SplitMoment(tuning.split)
@@ -106,7 +107,8 @@ class EcuCore:
         intended = intended_steer(vm, delta_driver + delta_split + feed_forward, m_split, tu.split)
         r_d = desired_yaw_rate(intended, v, vm, tu.reference, mu)
         beta_bound = sideslip_bound(tu.reference, mu)
-        e_r = inp.yaw_rate - r_d
+        self.r_lagged = lag(self.r_lagged if self.cycles else None, r_d, dt, tu.reference.understeer_lag_s)
+        e_r = yaw_error(inp.yaw_rate, r_d, self.r_lagged)
         e_r_dot = (e_r - self.yaw_error_prev) / dt if self.cycles else 0.0
         self.yaw_error_prev = e_r
         self.cycles += 1

@@ -18,6 +18,8 @@ class Reference:
     yaw_bound_factor: float = field(default=0.85, metadata=bounds(gt=0, le=1.2, doc="|r_d| <= f mu g / v"))
     sideslip_bound_factor: float = field(default=0.02, metadata=bounds(gt=0, doc="|beta_d| <= atan(f mu g)"))
     min_speed_kmh: float = field(default=10.0, metadata=bounds(ge=0, doc="no control below this speed"))
+    understeer_lag_s: float = field(default=0.0, metadata=bounds(ge=0, doc="understeer is judged against the"
+                                                                           " reference through this lag"))
 
 
 def desired_yaw_rate(road_wheel_rad: float, speed_mps: float, vm: VehicleModel, ref: Reference,
@@ -41,3 +43,20 @@ def steady_sideslip(vm: VehicleModel, speed_mps: float, lat_accel: float) -> flo
     limit its tyres' progression adds as much again)."""
     v = max(speed_mps, 1.0)
     return lat_accel * (vm.lr_m / (v * v) - vm.mass_kg * vm.lf_m / (vm.wheelbase_m * vm.cornering_stiffness_rear_npr))
+
+
+def lag(previous: float | None, target: float, dt: float, tau: float) -> float:
+    """A first-order lag's next value (the target itself to start, or with no lag)."""
+    return target if previous is None else previous + dt / (tau + dt) * (target - previous)
+
+
+def yaw_error(yaw_rate: float, r_d: float, r_lagged: float) -> float:
+    """The yaw-rate error, measured minus desired. Beyond the static reference (eq. 15), or on it, against that;
+    short of it (understeer) against the reference through the car's own lag (`r_lagged`), and never more than
+    against the static one: at a turn-in the yaw rate follows the steering about 0.1 s late, which the static
+    reference reads as understeer, and braking the inner rear wheel then overshoots the turn."""
+    e = yaw_rate - r_d
+    if r_d * e >= 0.0 or yaw_rate * e > 0.0:
+        return e
+    e_lag = yaw_rate - r_lagged
+    return math.copysign(min(abs(e), abs(e_lag)), e) if e_lag * e > 0.0 else 0.0

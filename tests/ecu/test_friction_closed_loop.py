@@ -11,8 +11,8 @@ only near the limit; there the hypotheses' yaw responses differ by less than 0.1
 about 0.5 deg, the sideslip estimate's own uncertainty, so the evidence gathers at about 1.3 nats/s), and on a dry
 road with the controllers acting the braking's onset shows more understeer than the model, which the hypotheses
 with a saturated rear explain (a dry road taken for 0.7-0.8 for about 3 s); and on a dry road the SUV's lane
-change with esp and its sine with dwell with integrated, whose estimate stands just below 0.85 (0.15 under the
-truth, the safe side) for 1.1-1.7 s. Strict: a case that starts to pass fails here until its mark is removed."""
+change with allocation and its sine with dwell with integrated, whose estimate stands just below 0.85 (0.15 under
+the truth, the safe side) for 1.1-1.5 s. Strict: a case that starts to pass fails here until its mark is removed."""
 from __future__ import annotations
 
 from itertools import product
@@ -42,7 +42,7 @@ MISSES = {
     ("brake_in_turn", "suv", 0.6, "esp"): "latency 2.61 s",
     ("brake_in_turn", "suv", 0.6, "integrated"): "latency 2.54 s",
     ("brake_in_turn", "suv", 0.6, "allocation"): "latency 2.55 s",
-    ("iso3888_2", "suv", 1.0, "esp"): "latency 1.74 s",
+    ("iso3888_2", "suv", 1.0, "allocation"): "latency 1.51 s",
     ("fmvss126_swd", "suv", 1.0, "integrated"): "latency 1.08 s",
 }
 

@@ -1,6 +1,7 @@
 """The reference quantities against the linear single-track model they come from: the steady-state sideslip of a
 turn against the model's own steady state, solved from its two equations; and what the steering modes' sideslip
-trigger (eq. 21) does with it: it counts from the steady sideslip, not from zero."""
+trigger (eq. 21) does with it: it counts from the steady sideslip, not from zero; and the yaw-rate error, whose
+understeer is judged against the reference through the car's lag."""
 from __future__ import annotations
 
 import math
@@ -11,7 +12,7 @@ import pytest
 from ecu.calibration import load_tuning
 from ecu.core import EcuCore
 from ecu.modes.base import Situation
-from ecu.reference import steady_sideslip
+from ecu.reference import lag, steady_sideslip, yaw_error
 from hil.calibrate import vehicle_model
 from plant_sim.params import load_vehicle
 
@@ -63,3 +64,26 @@ def test_the_steering_modes_look_past_the_steady_sideslip(vm, mode):
     assert not calm.afs_on and calm.afs_target is None
     sliding = EcuCore(mode, vm, load_tuning()).mode.step(situation(vm, natural - 1.5 * threshold, -0.01))
     assert sliding.afs_on
+
+
+@pytest.mark.parametrize("r, r_d, r_lagged, want", [
+    (0.30, 0.20, 0.10, 0.10),         # beyond the static reference: oversteer, against it
+    (-0.30, -0.20, -0.10, -0.10),     # ... turning right
+    (0.10, 0.30, 0.20, -0.10),        # short of it, and of the lagged one: understeer against the lagged
+    (0.10, 0.30, 0.05, 0.0),          # short of the static one, ahead of the lagged one: the car's lag, no error
+    (0.10, 0.30, 0.40, -0.20),        # the lagged one beyond the static one: never more than against the static
+    (0.0, 0.20, 0.20, -0.20),         # steady (lagged = static): the static error
+    (-0.05, 0.20, 0.10, -0.25),       # turning the other way: not short of the reference, against the static
+])
+def test_understeer_is_judged_against_the_lagged_reference(r, r_d, r_lagged, want):
+    assert yaw_error(r, r_d, r_lagged) == pytest.approx(want, abs=1e-12)
+
+
+def test_the_lag_is_first_order():
+    """REFERENCE: x' = (u - x) / tau, backward Euler: after n steps of a unit step, 1 - (tau / (tau + dt))^n."""
+    x, dt, tau = None, 0.01, 0.1
+    x = lag(x, 0.0, dt, tau)
+    for _ in range(10):
+        x = lag(x, 1.0, dt, tau)
+    assert x == pytest.approx(1.0 - (tau / (tau + dt)) ** 10, rel=1e-12)
+    assert lag(0.3, 1.0, dt, 0.0) == 1.0                                  # no lag
