@@ -66,8 +66,8 @@ def peak_sideslip_rad(c: dict, until_s: float = math.inf) -> float:
 def manoeuvre_end_s(c: dict, sc: Scenario) -> float:
     """Where the response KPIs (yaw-rate error, peak sideslip) stop: on the ISO 3888-2 course the first sample whose
     CG is past the exit lane's end, because the standard judges the passage of the course and past it the driver has
-    no lane to hold (a car the ESC slowed, turning back at full lock at walking pace, has a sideslip of geometry,
-    not of instability); else, and on a course never left, the run's end. Spin and rollover count over the run."""
+    no lane to hold (it turns back to its line at up to full lock, a car the ESC slowed at 5-8 m/s: not what the
+    test measures); else, and on a course never left, the run's end. Spin and rollover count over the run."""
     if sc.course is None or sc.course.type != "iso3888_2":
         return math.inf
     past = np.flatnonzero(c["x_m"] > sc.course.start_x_m + course.COURSE_LENGTH_M)
