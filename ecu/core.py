@@ -29,11 +29,12 @@ from .calibration import Tuning
 from .conditioning import check_inputs
 from .esp import BrakeAllocator
 from .estimation import Estimator
+from .filters import lag
 from .friction import FrictionEstimator, FrictionInputs
 from .hydraulics import WheelPressures
 from .modes import Demand, Situation, mode_class
 from .plausibility import PlausibilityMonitor, abs_only, sensor_mask
-from .reference import desired_yaw_rate, lag, sideslip_bound, steady_sideslip, yaw_error
+from .reference import desired_yaw_rate, sideslip_bound, steady_sideslip, yaw_error
 from .signals import Commands, CycleLog, Faults, Inputs, Outputs
 from .split import SplitMoment, equivalent_steer, intended_steer
 from .traction import TractionControl

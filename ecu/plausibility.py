@@ -35,6 +35,7 @@ from common.units import G, bar_to_pa
 from common.wheels import WHEELS
 from typedtoml import bounds
 
+from .filters import lag
 from .signals import Inputs
 from .vehicle_model import VehicleModel
 
@@ -190,9 +191,6 @@ class PlausibilityMonitor:
         self.suspect = False                 # this cycle, the yaw rate disagrees with both others (not yet confirmed)
 
     # --- helpers ------------------------------------------------------------------------------------------------
-    def _lp(self, old: float | None, new: float, dt: float, tau: float) -> float:
-        return new if old is None else old + dt / (tau + dt) * (new - old)
-
     def _agree(self, a: float, b: float, widen: float = 1.0) -> bool:
         t = self.t
         return abs(a - b) <= widen * (math.radians(t.yaw_tolerance_dps)
@@ -227,12 +225,12 @@ class PlausibilityMonitor:
         ax = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2) if "long_accel" not in out_of else 0.0
         if "lat_accel" not in out_of and "yaw_rate" not in out_of:
             if self.r_prev is not None:
-                self.r_dot = self._lp(self.r_dot, (r - self.r_prev) / dt, dt, 0.05)
+                self.r_dot = lag(self.r_dot, (r - self.r_prev) / dt, dt, 0.05)
             ay = (inp.lat_accel - self.r_dot * vm.imu_x_m) / (1.0 + G * vm.roll_gradient_radpmps2)
         else:
             ay = inp.lat_accel / (1.0 + G * vm.roll_gradient_radpmps2) if "lat_accel" not in out_of else 0.0
         self.r_prev = r if "yaw_rate" not in out_of else None
-        self.ay_lag = self._lp(self.ay_lag, ay, dt, t.roll_lag_s)
+        self.ay_lag = lag(self.ay_lag, ay, dt, t.roll_lag_s)
 
         wheels_ok = [f"wheel_speed_{w}" not in out_of for w in WHEELS]
         at_cg = self._at_cg(inp, r if "yaw_rate" not in out_of else 0.0, ax, ay) if all(
@@ -265,14 +263,14 @@ class PlausibilityMonitor:
                     # not act on the yaw rate (a step of the sensor's offset would be braked on at once)
                     self.suspect = (self._agree(r_ay, r_ws_s) and self._agree(r_ws, r_ws_s) and not any(
                         self._agree(r, x) for x in (r_ay, r_ws, r_ws_s)))
-            self.r_f = self._lp(self.r_f, r, dt, t.filter_s)
+            self.r_f = lag(self.r_f, r, dt, t.filter_s)
             ra_prev = self.r_ay_f
-            self.r_ay_f = self._lp(self.r_ay_f, r_ay, dt, t.filter_s) if r_ay is not None else None
-            self.r_ws_f = self._lp(self.r_ws_f, r_ws, dt, t.filter_s) if r_ws is not None else None
-            self.r_wss_f = self._lp(self.r_wss_f, r_ws_s, dt, t.filter_s) if r_ws_s is not None else None
+            self.r_ay_f = lag(self.r_ay_f, r_ay, dt, t.filter_s) if r_ay is not None else None
+            self.r_ws_f = lag(self.r_ws_f, r_ws, dt, t.filter_s) if r_ws is not None else None
+            self.r_wss_f = lag(self.r_wss_f, r_ws_s, dt, t.filter_s) if r_ws_s is not None else None
             # steady by the references (not by the sensor under test): a_y/v changing slowly
             if ra_prev is not None and self.r_ay_f is not None:
-                self.ra_dot = self._lp(self.ra_dot, (self.r_ay_f - ra_prev) / dt, dt, t.filter_s)
+                self.ra_dot = lag(self.ra_dot, (self.r_ay_f - ra_prev) / dt, dt, t.filter_s)
             steady = abs(self.ra_dot) < t.steady_yaw_accel_radps2
             rf, ra, rw, rs = self.r_f, self.r_ay_f, self.r_ws_f, self.r_wss_f
             if rw is not None:
@@ -342,8 +340,8 @@ class PlausibilityMonitor:
         if (self.v_prev is not None and moving and speed > t.long_min_speed_mps and "long_accel" not in bad
                 and math.isfinite(inp.long_accel)):
             ax_m = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2)
-            self.ax_f = self._lp(self.ax_f, ax_m, dt, t.long_filter_s)
-            self.vdot_f = self._lp(self.vdot_f, (speed - self.v_prev) / dt, dt, t.long_filter_s)
+            self.ax_f = lag(self.ax_f, ax_m, dt, t.long_filter_s)
+            self.vdot_f = lag(self.vdot_f, (speed - self.v_prev) / dt, dt, t.long_filter_s)
             agree = (len(finite) >= 3 and max(finite) - min(finite) <= t.wheel_spread_relative * speed
                      and abs(sorted(finite)[len(finite) // 2] - speed) <= t.wheel_spread_relative * speed)
             straight_ = abs(ay) < t.long_max_lat_mps2 and abs(r) < math.radians(5 * t.straight_yaw_dps)

@@ -45,11 +45,6 @@ def steady_sideslip(vm: VehicleModel, speed_mps: float, lat_accel: float) -> flo
     return lat_accel * (vm.lr_m / (v * v) - vm.mass_kg * vm.lf_m / (vm.wheelbase_m * vm.cornering_stiffness_rear_npr))
 
 
-def lag(previous: float | None, target: float, dt: float, tau: float) -> float:
-    """A first-order lag's next value (the target itself to start, or with no lag)."""
-    return target if previous is None else previous + dt / (tau + dt) * (target - previous)
-
-
 def yaw_error(yaw_rate: float, r_d: float, r_lagged: float) -> float:
     """The yaw-rate error, measured minus desired. Beyond the static reference (eq. 15), or on it, against that;
     short of it (understeer) against the reference through the car's own lag (`r_lagged`), and never more than

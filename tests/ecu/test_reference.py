@@ -12,7 +12,8 @@ import pytest
 from ecu.calibration import load_tuning
 from ecu.core import EcuCore
 from ecu.modes.base import Situation
-from ecu.reference import lag, steady_sideslip, yaw_error
+from ecu.filters import lag
+from ecu.reference import steady_sideslip, yaw_error
 from hil.calibrate import vehicle_model
 from plant_sim.params import load_vehicle
 
