@@ -17,7 +17,8 @@ The ESC's sensors are partly redundant through the vehicle's kinematics:
   move while the other wheels' speed changes by a lot is stuck;
 - the longitudinal accelerometer against the speed's change: its (pitch-corrected) reading against the wheel
   speed's derivative, both low-passed, while nothing brakes and the wheels agree;
-- the handwheel against the car's turning: the steady-state yaw rate its angle asks for (linear single-track) far
+- the handwheel against the car's turning: the steady-state yaw rate its angle asks for (linear single-track, but
+  no more than the slipperiest road allows: a front axle at its limit does not follow its angle) far
   from the yaw rate the car has, in a steady state at low lateral acceleration, or of the opposite sign, while the
   yaw sources agree (so it is not the yaw-rate sensor);
 - the master-cylinder pressure against the deceleration: much pressure and no deceleration;
@@ -102,6 +103,9 @@ class PlausibilityTuning:
     handwheel_share: float = _f(0.25, "a car turning at less than this share of what the handwheel asks ...",
                                 gt=0, lt=1)
     handwheel_confirm_s: float = _f(1.0, "... or the other way, confirms after this, s", gt=0)
+    handwheel_min_friction: float = _f(0.1, "what the handwheel asks counts only up to the yaw rate this road"
+                                            " friction allows, mu g / v (a front axle at its limit turns the car"
+                                            " less than its angle asks, on ice by far)", gt=0)
     # the master cylinder
     pressure_min_bar: float = _f(15.0, "a master pressure above this ...", gt=0)
     pressure_decel_mps2: float = _f(1.0, "... with less deceleration than this is implausible, m/s^2", gt=0)
@@ -358,8 +362,9 @@ class PlausibilityMonitor:
             delta = inp.handwheel / vm.steering_ratio
             v = speed
             r_ss = v * delta / (vm.wheelbase_m + vm.understeer_gradient_s2pm * v * v)
+            asked = min(abs(r_ss), t.handwheel_min_friction * G / v)
             if abs(delta) > math.radians(t.handwheel_min_deg):
-                hw_fault = self.r_f * r_ss < 0.0 or abs(self.r_f) < t.handwheel_share * abs(r_ss)
+                hw_fault = self.r_f * r_ss < 0.0 or abs(self.r_f) < t.handwheel_share * asked
             else:
                 hw_fault = False
         self.checks["handwheel"].step(hw_fault, dt, t.handwheel_confirm_s, t.decay)

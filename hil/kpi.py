@@ -13,6 +13,7 @@ import numpy as np
 from common.definitions import MOVING_SPEED_MPS, ROLLOVER_ROLL_RAD, SPIN_SIDESLIP_RAD
 from common.units import G, bar_to_pa, mps_to_kmh, pa_to_bar
 from common.wheels import WHEELS
+from ecu.plausibility import SENSOR_BITS
 from ecu.reference import Reference, desired_yaw_rate
 from ecu.vehicle_model import VehicleModel
 from plant_sim import course
@@ -265,6 +266,16 @@ def sliding_friction(veh: Vehicle, mu: float) -> float:
     force = sum(force_param(fz / ty.nominal_load_n, *ty.longitudinal.sliding_force_n) * mu / ty.reference_friction
                 for ty, fz in zip(tyres, loads))
     return force / sum(loads)
+
+
+def sensor_flags(sc: Scenario, ecu_rows: list[dict]) -> dict:
+    """When the ECU first found a sensor implausible (ecu.plausibility: latched, control reduced to ABS or passive
+    from then on) and which sensors; `false_alarm` when the scenario injected no sensor fault, so no sensor was
+    wrong (a car at its limit read as a faulty sensor)."""
+    first = next((r for r in ecu_rows if str(r["fault_plausibility"]) in ("True", "1", "1.0")), None)
+    names = [] if first is None else [n for i, n in enumerate(SENSOR_BITS) if int(float(first["implausible"])) >> i & 1]
+    return {"flagged_s": None if first is None else float(first["time_s"]), "sensors": names,
+            "injected": bool(sc.sensor_faults), "false_alarm": first is not None and not sc.sensor_faults}
 
 
 FAULT_FLAG_WITHIN_S = 0.3                # the targets of an injected sensor fault: flagged this soon,

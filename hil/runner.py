@@ -77,6 +77,8 @@ def report_for(setup: Setup, cols: dict, vm: VehicleModel, a_deg: float | None =
                                                kpi.manoeuvre_end_s(cols, sc))}
     rep.update(standards.metrics(cols, sc, veh, amplitude(setup), a_deg))
     rep["rollover"] = kpi.rollover(cols)
+    if ecu_rows:
+        rep["sensor_flags"] = kpi.sensor_flags(sc, ecu_rows)
     if sc.sensor_faults:
         rep["sensor_fault"] = kpi.sensor_fault_response(sc, cols, ecu_rows or [])
     if rep["rollover"]["rolled_over"]:

@@ -32,6 +32,7 @@ class Recording:
     pressures: list[tuple[float, ...]] = field(default_factory=list)    # ESP pressures held before each cycle, Pa
     afs: list[float] = field(default_factory=list)                      # AFS command before each cycle, rad
     truth: dict = field(default_factory=dict)                           # truth columns at each cycle
+    implausible: list[str] = field(default_factory=list)                # the sensors the core found implausible
 
     @property
     def t(self) -> np.ndarray:
@@ -69,6 +70,7 @@ def record(scenario: str, vehicle: str, sets: dict | None = None, mode: str = "n
             plant.feed(fid, data, t)
         plant.apply_requests(run.u, t)
         run.advance(every)
+    rec.implausible = list(core.implausible)
     cols = truth_columns(run.rec)
     per = int(round(tu.period_s / run.rec.dt))
     idx = np.arange(0, len(cols["time_s"]), per)[:len(rec.inputs)]

@@ -7,6 +7,7 @@
 - Against no control: per mode, the cases in which it spun or rolled over where `none` did not, its peak sideslip
   exceeded none's by more than 1 deg, or its yaw-rate RMS error exceeded 1.1x none's (a controller must never make
   the car worse than no control); and each mode's worst ratio to the reference mode (parallel) per KPI.
+- False sensor alarms: per mode, the runs in which the ECU found a sensor implausible though none was faulty.
 - FMVSS 126 and ISO 3888-2 verdicts per vehicle and mode.
 - Figures: each mode's KPI against the reference mode's (parallel), one point per case.
 - junit.xml: one test case per run; a FAIL verdict, a spin or a rollover is a failure, an error an error.
@@ -126,6 +127,12 @@ def against_none(rows: list[dict], modes: list[str]) -> dict:
     return out
 
 
+def false_alarms(rows: list[dict], modes: list[str]) -> dict:
+    """Per mode, the runs in which the ECU found a sensor implausible though the scenario injected no sensor fault
+    (hil.kpi.sensor_flags): from then on it controlled with ABS only or not at all."""
+    return {m: [r["id"] for r in rows if r["mode"] == m and r.get("false_alarm") is True] for m in modes}
+
+
 def worst_ratio(rows: list[dict], modes: list[str]) -> dict:
     """ratio[kpi][mode]: the largest mode / reference value over the cases (and that case's id)."""
     out = {}
@@ -176,6 +183,7 @@ def build(rows: list[dict], modes: list[str], spec, total: int, interrupted: boo
             "modes": modes, "groups": groups(rows, modes), "win_rates": win_rates(rows, modes),
             "worst": worst(rows, modes, spec.tuning), "verdicts": verdicts(rows, modes),
             "against_none": against_none(rows, modes) if BASE in modes else {},
+            "false_alarms": false_alarms(rows, modes),
             "worst_ratio": worst_ratio(rows, modes) if REFERENCE in modes else {}}
 
 
@@ -225,6 +233,13 @@ def markdown(s: dict) -> str:
                                                                          + (", ..." if len(bad[k]) > 3 else "") + ")"
                                                                          if bad[k] else "")
                                                   for k in ("lost", "sideslip", "yaw_rms")) + " |")
+        lines.append("")
+    if s.get("false_alarms"):
+        lines += ["## False sensor alarms (a sensor found implausible where the scenario injected no fault)", "",
+                  "| mode | runs |", "|---|---|"]
+        for m, ids in s["false_alarms"].items():
+            lines.append(f"| {m} | {len(ids)}" + (f" ({', '.join(ids[:3])}" + (", ..." if len(ids) > 3 else "") + ")"
+                                                  if ids else "") + " |")
         lines.append("")
     if s.get("worst_ratio"):
         lines += [f"## Worst ratio to `{REFERENCE}` (the largest mode / {REFERENCE} over the cases)", "",

@@ -48,6 +48,10 @@ def flatten(rep: dict) -> dict:
     out["verdict"] = {True: "pass", False: "FAIL", None: "n/e"}[v] if any(
         s.key in rep for s in standards.STANDARDS.values() if s.cells) else ""
     out["rolled_over_s"] = rep["rollover"]["time_s"]
+    flags = rep.get("sensor_flags") or {}
+    out["sensor_flag_s"] = flags.get("flagged_s")
+    out["sensors_flagged"] = " ".join(flags.get("sensors", []))
+    out["false_alarm"] = flags.get("false_alarm")
     return out
 
 

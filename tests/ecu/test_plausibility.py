@@ -113,6 +113,15 @@ def test_a_handwheel_that_the_car_does_not_follow(vm):
     assert run(mon, inputs, 22.0)[-1].names() == ["handwheel"]
 
 
+def test_a_car_ploughing_on_ice_at_full_lock_accuses_no_handwheel(vm):
+    """Friction 0.15 at 20 m/s: the car turns at what the road gives, mu g / v = 0.074 rad/s, a fifth of the
+    0.4 rad/s the handwheel's 90 deg ask of the linear car. The yaw sources agree; nothing is faulty."""
+    from common.units import G
+    r = 0.15 * G / 20.0
+    inputs = [dataclasses.replace(turning(vm, 20.0, r, k), handwheel=math.radians(90.0)) for k in range(300)]
+    assert not any(f.any for f in run(PlausibilityMonitor(vm, PlausibilityTuning()), inputs, 20.0))
+
+
 # --- the plant, faults injected -----------------------------------------------------------------------------------
 
 def inject(field_name: str, change, wheel: int | None = None):
@@ -214,7 +223,11 @@ NORMAL = [("fmvss126_swd", {"steering.amplitude_deg": 270.0}, (1.0,)),
           ("brake_in_turn", {}, (1.0, 0.6, 0.3)),
           ("split_mu_braking", {}, (1.0,)),
           ("split_mu_braking", {"road.patches": [], "brake.pressure_bar": 150.0}, (1.0, 0.3)),
-          ("iso7401_step", {}, (1.0, 0.3))]
+          ("iso7401_step", {}, (1.0, 0.3)),
+          # a front axle at its limit on a slippery road turns the car far less than the handwheel asks: at full
+          # lock after the lane change's course, and in a sine with dwell at 0.25
+          ("iso3888_2", {"speed.initial_kmh": 70.0}, (0.3,)),
+          ("fmvss126_swd", {"steering.amplitude_deg": 204.0, "speed.initial_kmh": 70.0}, (0.25,))]
 NORMAL_CASES = [(s, o, mu, v, mode) for s, o, mus in NORMAL for mu in mus for v in ("sedan", "suv")
                 for mode in ("none", "esp")]
 
@@ -226,3 +239,4 @@ def test_no_false_alarm_on_a_normal_manoeuvre(case):
     faults = monitor(rec)
     raised = next(((t, f.names()) for f, t in zip(faults, rec.t) if f.any), None)
     assert raised is None, raised
+    assert rec.implausible == []                # nor in the core's own monitor, which the loop fed

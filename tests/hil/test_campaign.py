@@ -107,6 +107,7 @@ def test_results_hold_settings_kpis_and_verdicts(serial):
     assert all(r["fmvss126.yaw_ratio_cos_1_00"] is not None for r in swd)
     dlc = [r for r in t if r["family"] == "dlc"]
     assert all(r["verdict"] in ("pass", "FAIL") and r["friction"] == 1.0 for r in dlc)
+    assert all(r["false_alarm"] is False and r["sensor_flag_s"] is None for r in t)    # no sensor was faulty
     timing = (serial / "timing.csv").read_text().splitlines()
     assert timing[0] == "id,wall_s,run_s,worker" and len(timing) == 7
     assert "wall_s" not in (serial / "results.csv").read_text().splitlines()[0]   # reproducible: no clocks
@@ -190,6 +191,12 @@ def test_win_rates_and_bests_from_rows():
     assert w["peak_sideslip_deg"]["y"]["x"] == pytest.approx(1 / 3)            # a tie is no win
     g = summary.groups(rows, ["x", "y"])[0]
     assert g["kpi"]["yaw_rate_rms_error_dps"]["best"] == "x" and g["cases"] == 3
+
+
+def test_false_alarms_are_the_flagged_runs_without_injected_faults():
+    rows = [{"id": "a-x", "mode": "x", "false_alarm": True}, {"id": "b-x", "mode": "x", "false_alarm": False},
+            {"id": "a-y", "mode": "y", "false_alarm": None}]
+    assert summary.false_alarms(rows, ["x", "y"]) == {"x": ["a-x"], "y": []}
 
 
 def test_the_reproducing_command_is_the_run():
