@@ -54,7 +54,7 @@ def test_variants_are_relative_to_each_vehicle():
 
 
 def test_the_shipped_campaigns_load():
-    for name, runs in (("smoke", None), ("standard", 324), ("training", None)):
+    for name, runs in (("smoke", None), ("standard", 324), ("training", None), ("validation", None)):
         spec = load_spec(ROOT / "campaigns" / f"{name}.toml")
         cases = expand(spec, lambda vehicle, variant: 25.0)          # A stands in: only the counts matter here
         n = sum(len(c.modes) for c in cases)
