@@ -20,6 +20,10 @@ class Reference:
     min_speed_kmh: float = field(default=10.0, metadata=bounds(ge=0, doc="no control below this speed"))
     understeer_lag_s: float = field(default=0.0, metadata=bounds(ge=0, doc="understeer is judged against the"
                                                                            " reference through this lag"))
+    steady_yaw_accel_radps2: float = field(default=0.3, metadata=bounds(gt=0, doc="a turn is steady below this"
+                                                                                " |r'| ..."))
+    steady_sideslip_rate_radps: float = field(default=0.02, metadata=bounds(gt=0, doc="... with its sideslip growing"
+                                                                                    " no faster than this"))
 
 
 def desired_yaw_rate(road_wheel_rad: float, speed_mps: float, vm: VehicleModel, ref: Reference,

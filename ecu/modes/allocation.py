@@ -29,7 +29,7 @@ from typedtoml import bounds
 from ..activation import Activation, Activator, triggers
 from ..authority import braking_reserve, lateral_forces, wheel_loads
 from ..esp import moment_law
-from .base import Demand, Mode, Situation
+from .base import Demand, Mode, Situation, into_turn
 
 
 @dataclass(frozen=True)
@@ -88,8 +88,8 @@ class Allocation(Mode):
         trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)   # as the AFS's
         if not (self.act.update(trig, s.dt) and not s.slow):
             return Demand(s.split_steer or None, afs_authority=s.authority)
-        m = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error, s.yaw_error_rate,
-                       s.beta, s.beta_rate)
+        m = into_turn(moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error,
+                                 s.yaw_error_rate, s.beta, s.beta_rate), s, self.tuning.reference)
         gain = vm.lf_m * vm.cornering_stiffness_front_npr * s.authority        # N m per rad of AFS angle now
         a_lo, a_hi = self.afs.reach(s.dt)                                       # the angles this cycle allows
         a_lo, a_hi = a_lo - s.split_steer, a_hi - s.split_steer                 # on the split-friction feed-forward

@@ -37,6 +37,22 @@ class Situation:
     split_steer: float = 0.0     # the AFS feed-forward against a split-friction brake moment (ecu.split), rad
     beta_excess: float = 0.0     # the sideslip beyond the linear car's steady one at lat_accel (reference)
 
+    @property
+    def understeer(self) -> bool:
+        """The car yaws less than the reference asks, and does not oversteer."""
+        return not self.oversteer and self.ref_yaw_rate * self.yaw_error < 0.0
+
+
+def into_turn(value: float, s: Situation, ref) -> float:
+    """A correction (yaw moment, or AFS angle: positive turns left) as an understeering car in a steady turn may take
+    it (`ref`: ecu.reference.Reference): none that turns it out of the turn it yaws too little for. Only the laws'
+    sideslip terms can ask that while the car understeers, from the sideslip a stable car has in a turn near its
+    limit; braking the outer wheel or countersteering for it takes yaw from a car that already lacks it. In a
+    transient (the yaw rate changing, or the sideslip growing: the rear slides) they anticipate, and stay."""
+    steady = abs(s.yaw_accel) < ref.steady_yaw_accel_radps2 and not (
+        s.beta * s.beta_rate > 0.0 and abs(s.beta_rate) > ref.steady_sideslip_rate_radps)
+    return 0.0 if s.understeer and steady and value * s.ref_yaw_rate < 0.0 else value
+
 
 @dataclass
 class Demand:

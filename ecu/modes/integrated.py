@@ -8,7 +8,7 @@ from typedtoml import bounds
 
 from ..activation import Activation, Activator, triggers
 from ..esp import moment_law
-from .base import Demand, Mode, Situation
+from .base import Demand, Mode, Situation, into_turn
 
 
 @dataclass(frozen=True)
@@ -46,8 +46,8 @@ class Integrated(Mode):
         if not (self.act.update(trig, s.dt) and not s.slow):
             return Demand(s.split_steer or None, afs_authority=s.authority)
         vm = self.vm
-        moment = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms,
-                            s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate)
+        moment = into_turn(moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms,
+                                      s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate), s, self.tuning.reference)
         a = s.authority
         gain = vm.lf_m * vm.cornering_stiffness_front_npr          # N m per rad of front steer at full authority
         afs_target = moment / gain + s.split_steer                  # on the split-friction feed-forward

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..activation import Activator, triggers
 from ..esp import moment_law
-from .base import Demand, Mode, Situation
+from .base import Demand, Mode, Situation, into_turn
 
 
 class NoControl(Mode):
@@ -69,7 +69,8 @@ def afs_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
     trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)
     d.afs_on = act.update(trig, s.dt) and not s.slow
     if d.afs_on:
-        d.afs_target = mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate) + s.split_steer
+        d.afs_target = into_turn(mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate), s,
+                                 mode.tuning.reference) + s.split_steer
     elif s.split_steer != 0.0:
         d.afs_target = s.split_steer
     return d
@@ -81,7 +82,7 @@ def esp_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
     trig = triggers(t.activation, s.yaw_error, s.ref_yaw_rate, s.beta, s.beta_rate)
     d.esp_on = act.update(trig, s.dt) and not s.slow
     if d.esp_on:
-        d.moment = moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error,
-                              s.yaw_error_rate, s.beta, s.beta_rate)
+        d.moment = into_turn(moment_law(t.k_yaw_nmps, t.k_yaw_d_nms2, t.k_beta_nmprad, t.k_beta_d_nms, s.yaw_error,
+                                        s.yaw_error_rate, s.beta, s.beta_rate), s, mode.tuning.reference)
         d.esp_demand = mode.brakes.demand(d.moment, s.oversteer, s.base_pressure, s.abs_cap)
     return d

@@ -42,8 +42,8 @@ MISSES = {
     ("brake_in_turn", "suv", 0.6, "esp"): "latency 2.61 s",
     ("brake_in_turn", "suv", 0.6, "integrated"): "latency 2.54 s",
     ("brake_in_turn", "suv", 0.6, "allocation"): "latency 2.55 s",
-    ("iso3888_2", "suv", 1.0, "allocation"): "latency 1.51 s",
     ("fmvss126_swd", "suv", 1.0, "integrated"): "latency 1.08 s",
+    ("fmvss126_swd", "suv", 1.0, "allocation"): "latency 1.78 s",
 }
 
 

@@ -4,6 +4,7 @@ trigger (eq. 21) does with it: it counts from the steady sideslip, not from zero
 understeer is judged against the reference through the car's lag."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -88,3 +89,35 @@ def test_the_lag_is_first_order():
         x = lag(x, 1.0, dt, tau)
     assert x == pytest.approx(1.0 - (tau / (tau + dt)) ** 10, rel=1e-12)
     assert lag(0.3, 1.0, dt, 0.0) == 1.0                                  # no lag
+
+
+def understeering(vm, beta: float, v: float = 22.0, a_y: float = 5.0) -> Situation:
+    """A left turn at the limit, the car yawing 0.04 rad/s short of the reference, the sideslip its own."""
+    r = a_y / v
+    return Situation(dt=0.01, speed=v, yaw_rate=r, ref_yaw_rate=r + 0.04, yaw_error=-0.04, yaw_error_rate=0.0,
+                     beta=beta, beta_rate=-0.01, oversteer=False, road_wheel_driver=0.05, slow=False, lat_accel=a_y,
+                     beta_excess=beta - steady_sideslip(vm, v, a_y), mu=0.6, beta_bound=0.2)
+
+
+@pytest.mark.parametrize("mode", ["afs", "esp", "parallel", "integrated", "allocation"])
+def test_an_understeering_car_is_never_turned_out_of_its_turn(vm, mode):
+    """The SUV's step steer at friction 0.59: at -1.4 deg of its own sideslip the laws' sideslip terms outweigh the
+    understeer's yaw term; the correction they add up to would brake the outer rear wheel or countersteer."""
+    s = understeering(vm, math.radians(-1.4))
+    core = EcuCore(mode, vm, load_tuning())
+    d = core.mode.step(s)
+    assert s.understeer
+    assert (d.afs_target or 0.0) >= 0.0                           # no countersteer
+    assert d.moment >= 0.0 and d.moment_total >= 0.0             # no moment out of the turn
+    if any(d.esp_demand):
+        assert core.brakes.moment_of(d.esp_demand, core.brakes.forces_of(d.esp_demand)) >= 0.0
+
+
+@pytest.mark.parametrize("mode", ["esp", "parallel", "integrated", "allocation"])
+def test_a_sliding_rear_is_corrected_even_while_the_car_understeers(vm, mode):
+    """The same turn with the sideslip growing (0.05 rad/s) or the yaw rate changing (a transient): the sideslip
+    terms keep their say (in a sine with dwell's dwell the rear slides while the front still understeers)."""
+    for change in ({"beta_rate": -0.05}, {"yaw_accel": 1.0}):
+        s = dataclasses.replace(understeering(vm, math.radians(-6.0)), **change)      # beyond the ESP's 4.8 deg
+        d = EcuCore(mode, vm, load_tuning()).mode.step(s)
+        assert d.moment_total < 0.0 or d.moment < 0.0, (mode, change)
