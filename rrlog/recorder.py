@@ -187,7 +187,7 @@ class Recorder:
         try:
             self._proc.wait(timeout_s)
         except subprocess.TimeoutExpired:
-            self._proc.terminate()                         # a writer is gone within a second of SIGTERM
+            self._proc.terminate()                         # a writer is gone within TERM_BUDGET_S of SIGTERM
             try:
                 self._proc.wait(5.0)
             except subprocess.TimeoutExpired:

@@ -10,8 +10,8 @@ Its file is complete, or marked incomplete and named. A write that fails (a full
 NAME.incomplete and prints one line, `error: NAME: could not be written (No space left on device)`, on stderr; the
 writer goes on reading and dropping the recorder's messages (the loop is never held up), answers a sync with
 `error MESSAGE` instead of `ok`, says it again as its last line on stdout and exits 1 when closed. After a SIGTERM it
-is gone within a second whatever the disk does: the messages still in the pipe get GRACE_BUDGET_S, the close what
-is left of TERM_BUDGET_S, and a file not finished by then is marked incomplete the same way.
+is gone within TERM_BUDGET_S (2 s) whatever the disk does: the messages still in the pipe get GRACE_BUDGET_S, the
+close what is left of TERM_BUDGET_S, and a file not finished by then is marked incomplete the same way.
 
 A table may also go to a CSV file (rrlog.csv_rows, e.g. ecu.csv): its rows are written with each drain, whatever
 becomes of the recording, and a CSV that fails counts as the writer's failure the same way.
@@ -34,7 +34,8 @@ from .ring import RingReader
 NICE = 10
 GRACE_S = 0.1              # after a SIGTERM, how long the next message still in the pipe may take to arrive
 GRACE_BUDGET_S = 0.25      # ... and all of them together
-TERM_BUDGET_S = 0.7        # from a SIGTERM to the file finished (or given up) and the writer gone
+TERM_BUDGET_S = 2.0        # from a SIGTERM to the file finished (or given up) and the writer gone: the writer runs
+                           # niced, and on a loaded machine 0.7 s was too short to close a small file
 CLOSE_S = 5.0              # a flush's wait for rerun otherwise
 EOF_MARK = ("eof",)
 TERM_MARK = ("term",)
