@@ -114,15 +114,15 @@ class EcuCore:
         self.yaw_error_prev = e_r
         self.cycles += 1
         oversteer = inp.yaw_rate * e_r > 0.0 or abs(beta) > beta_bound
-        understeer = not oversteer and r_d * e_r < 0.0
         alpha_f = front_slip_angle(delta_driver + self.afs.command, beta, inp.yaw_rate, v, vm)
-        d = self.mode.step(Situation(
+        s = Situation(
             dt, v, inp.yaw_rate, r_d, e_r, e_r_dot, beta, beta_rate, oversteer, delta_driver,
             v < kmh_to_mps(tu.reference.min_speed_kmh), mu=mu, beta_bound=beta_bound, front_slip=alpha_f,
             authority=authority(alpha_f, mu, tu.authority), lat_accel=est.lat_accel_mps2, long_accel=inp.long_accel,
             yaw_accel=est.yaw_accel_radps2, master_pressure=inp.master_pressure, abs_cap=caps,
             base_pressure=base, split_steer=feed_forward,
-            beta_excess=beta - steady_sideslip(vm, v, est.lat_accel_mps2)))
+            beta_excess=beta - steady_sideslip(vm, v, est.lat_accel_mps2))
+        d = self.mode.step(s)
         if self.monitor.suspect:
             d = Demand()                # the yaw rate is in doubt this cycle: no intervention on it
         afs_cmd = self.afs.update(d.afs_target, e_r, dt)
@@ -138,7 +138,7 @@ class EcuCore:
             yaw_error=e_r, yaw_accel_est=est.yaw_accel_radps2, lat_accel_cg=est.lat_accel_mps2,
             rear_slip_est=est.rear_slip_rad, model_trust=est.trust, beta_bound=beta_bound,
             road_wheel_driver=delta_driver, afs_target=d.afs_target if d.afs_target is not None else 0.0,
-            yaw_moment=d.moment, oversteer=oversteer, understeer=understeer, afs_active=d.afs_on,
+            yaw_moment=d.moment, oversteer=oversteer, understeer=s.understeer, afs_active=d.afs_on,
             esp_active=d.esp_on, afs_authority=d.afs_authority, moment_total=d.moment_total,
             moment_afs=d.moment_afs, front_slip_est=alpha_f, slip_est_0=motion.slip[0], slip_est_1=motion.slip[1],
             slip_est_2=motion.slip[2], slip_est_3=motion.slip[3], mu_est=mu, mu_confidence=fe.confidence,

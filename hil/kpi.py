@@ -268,11 +268,16 @@ def sliding_friction(veh: Vehicle, mu: float) -> float:
     return force / sum(loads)
 
 
+def _set(flag) -> bool:
+    """An ecu.csv flag as set: a bool in process, its text as read back from the file."""
+    return str(flag) in ("True", "1", "1.0")
+
+
 def sensor_flags(sc: Scenario, ecu_rows: list[dict]) -> dict:
     """When the ECU first found a sensor implausible (ecu.plausibility: latched, control reduced to ABS or passive
     from then on) and which sensors; `false_alarm` when the scenario injected no sensor fault, so no sensor was
     wrong (a car at its limit read as a faulty sensor)."""
-    first = next((r for r in ecu_rows if str(r["fault_plausibility"]) in ("True", "1", "1.0")), None)
+    first = next((r for r in ecu_rows if _set(r["fault_plausibility"])), None)
     names = [] if first is None else [n for i, n in enumerate(SENSOR_BITS) if int(float(first["implausible"])) >> i & 1]
     return {"flagged_s": None if first is None else float(first["time_s"]), "sensors": names,
             "injected": bool(sc.sensor_faults), "false_alarm": first is not None and not sc.sensor_faults}
@@ -290,7 +295,7 @@ def sensor_fault_response(sc: Scenario, c: dict, ecu_rows: list[dict]) -> dict |
         return None
     start = min(f.start_s for f in sc.sensor_faults)
     flagged = next((float(r["time_s"]) for r in ecu_rows if float(r["time_s"]) >= start
-                    and any(str(r[k]) in ("True", "1", "1.0") for k in ("fault_plausibility", "fault_range"))), None)
+                    and any(_set(r[k]) for k in ("fault_plausibility", "fault_range"))), None)
     after = c["time_s"] >= start
     req = max(float(np.max(c[f"brake_request_{w}_pa"][after], initial=0.0)) for w in WHEELS)
     latency = None if flagged is None else flagged - start

@@ -196,6 +196,11 @@ def ratio_cell(worst: tuple[float, str] | None) -> str:
     return "-" if worst is None else f"{_f(worst[0])} ({worst[1]})"
 
 
+def ids_cell(ids: list[str]) -> str:
+    """A count of runs and the first three of them."""
+    return f"{len(ids)}" + (f" ({', '.join(ids[:3])}" + (", ..." if len(ids) > 3 else "") + ")" if ids else "")
+
+
 def markdown(s: dict) -> str:
     modes = s["modes"]
     lines = [f"# Campaign `{s['campaign']}`", "",
@@ -229,17 +234,13 @@ def markdown(s: dict) -> str:
                   f"| mode | spun or rolled, {BASE} did not | peak sideslip > {BASE} + {SIDESLIP_MARGIN_DEG:g} deg |"
                   f" yaw-rate RMS error > {RMS_FACTOR:g}x {BASE} |", "|---|---|---|---|"]
         for m, bad in s["against_none"].items():
-            lines.append(f"| {m} | " + " | ".join(f"{len(bad[k])}" + (f" ({', '.join(bad[k][:3])}"
-                                                                         + (", ..." if len(bad[k]) > 3 else "") + ")"
-                                                                         if bad[k] else "")
-                                                  for k in ("lost", "sideslip", "yaw_rms")) + " |")
+            lines.append(f"| {m} | " + " | ".join(ids_cell(bad[k]) for k in ("lost", "sideslip", "yaw_rms")) + " |")
         lines.append("")
     if s.get("false_alarms"):
         lines += ["## False sensor alarms (a sensor found implausible where the scenario injected no fault)", "",
                   "| mode | runs |", "|---|---|"]
         for m, ids in s["false_alarms"].items():
-            lines.append(f"| {m} | {len(ids)}" + (f" ({', '.join(ids[:3])}" + (", ..." if len(ids) > 3 else "") + ")"
-                                                  if ids else "") + " |")
+            lines.append(f"| {m} | {ids_cell(ids)} |")
         lines.append("")
     if s.get("worst_ratio"):
         lines += [f"## Worst ratio to `{REFERENCE}` (the largest mode / {REFERENCE} over the cases)", "",
