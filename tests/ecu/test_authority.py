@@ -1,12 +1,16 @@
 """The upper layer's view of the tyres against theory: the authority is the slope of Rill's characteristic (checked
 against its numerical derivative), 1 in the linear range and 0 at the peak, whose slip scales with friction; the
-loads balance the weight and carry the rigid body's load transfer; the lateral forces give m a_y and I_z r'."""
+loads balance the weight and carry the rigid body's load transfer; the lateral forces give m a_y and I_z r'; past
+the peak the standalone AFS stops countersteering."""
 import math
 
 import pytest
 
 from common.units import G
 from ecu.authority import AuthorityTuning, authority, braking_reserve, lateral_forces, wheel_loads
+from ecu.calibration import load_tuning
+from ecu.core import EcuCore
+from ecu.modes.base import Situation
 from hil.calibrate import vehicle_model
 from plant_sim.params import load_vehicle
 
@@ -61,3 +65,29 @@ def test_the_lateral_forces_give_the_accelerations(vm):
     for r, z, y in zip(reserve, fz, fy):
         assert r * r + y * y == pytest.approx(z * z)                # the friction circle at mu 1
     assert braking_reserve(vm, 0.1, T, fz, fy) == (0.0,) * 4        # ice: the lateral forces use it all
+
+
+@pytest.mark.parametrize("sigma", [1.5, 2.5, 4.0])
+def test_beyond_the_peak_a_step_back_towards_it_raises_the_force(sigma):
+    """Why the standalone AFS stops at the peak: past it the characteristic falls, so a countersteer that takes the
+    slip angle back towards the peak (not through it) raises the force it means to lower."""
+    k = T.curve_factor
+    assert rill(sigma - 0.4, k) > rill(sigma, k)
+
+
+def sliding_rear(vm, alpha_f: float, mu: float = 0.3):
+    """A car yawing right beyond its reference at friction `mu`, the rear out (sideslip 8 deg): every law asks a
+    countersteer (a positive AFS angle); its front axle at slip angle alpha_f."""
+    return Situation(dt=0.01, speed=22.0, yaw_rate=-0.30, ref_yaw_rate=-0.15, yaw_error=-0.15, yaw_error_rate=0.0,
+                     beta=math.radians(8.0), beta_rate=0.1, oversteer=True, road_wheel_driver=0.0, slow=False,
+                     mu=mu, front_slip=alpha_f, authority=authority(alpha_f, mu, T), lat_accel=-2.5,
+                     beta_excess=math.radians(8.0), beta_bound=math.radians(4.0))
+
+
+@pytest.mark.parametrize("mode", ["afs", "parallel"])
+def test_the_standalone_afs_countersteers_only_while_the_front_has_authority(vm, mode):
+    peak = math.radians(T.front_peak_slip_deg) * 0.3
+    within = EcuCore(mode, vm, load_tuning()).mode.step(sliding_rear(vm, -0.5 * peak))
+    assert within.afs_on and within.afs_target > 0.0
+    beyond = EcuCore(mode, vm, load_tuning()).mode.step(sliding_rear(vm, -2.0 * peak))
+    assert beyond.afs_target is None                        # the law fades out
