@@ -1,6 +1,8 @@
 """ECU compute per cycle by mode: the core's step (estimation, the mode, the lower layers, ABS) timed alone, on the
 same recorded closed loop for every mode (in-process, so the bus and the plant do not enter), and in real-time
-HIL runs of two processes on the default bus, `allocation` against `integrated` in the same session, alternated."""
+HIL runs of two processes on the default bus, `allocation` against `integrated` in the same session, alternated.
+And the same steps replayed on the recorded inputs back to back and each after an idle ECU period, as a real-time
+ECU steps: the ratio is what a step costs once the machine has run other work since the last one (its caches)."""
 from __future__ import annotations
 
 import time
@@ -20,10 +22,12 @@ US = 1e6
 
 
 class TimedCore(inproc.EcuCore):
-    """The core, each step timed with perf_counter."""
+    """The core, each step timed with perf_counter, its inputs kept."""
     times: list[float] = []
+    inputs: list = []
 
     def step(self, inp):
+        TimedCore.inputs.append(inp)
         t0 = time.perf_counter()
         out = super().step(inp)
         TimedCore.times.append(time.perf_counter() - t0)
@@ -35,11 +39,36 @@ def step_times(mode: str) -> np.ndarray:
     vm = vehicle_model(setup.vehicle)
     real, inproc.EcuCore = inproc.EcuCore, TimedCore
     try:
-        TimedCore.times = []
+        TimedCore.times, TimedCore.inputs = [], []
         inproc.run_inproc(setup.scenario, setup.vehicle, mode, vm, setup.tuning)
         return np.array(TimedCore.times)
     finally:
         inproc.EcuCore = real
+
+
+def replayed(mode: str, idle_s: float) -> np.ndarray:
+    """The mode's steps on its recorded inputs, on a new core, each after `idle_s` of sleep."""
+    setup = resolve(SCENARIO, "sedan", mode, sets=SETS)
+    step_times(mode)
+    inputs = list(TimedCore.inputs)
+    core = inproc.EcuCore(mode, vehicle_model(setup.vehicle), setup.tuning)
+    out = []
+    for inp in inputs:
+        if idle_s:
+            time.sleep(idle_s)
+        t0 = time.perf_counter()
+        core.step(inp)
+        out.append(time.perf_counter() - t0)
+    return np.array(out)
+
+
+def idle_cost(bench) -> None:
+    period = resolve(SCENARIO, "sedan", "allocation", sets=SETS).tuning.period_s
+    hot, idle = replayed("allocation", 0.0), replayed("allocation", period)
+    for q in (50, 99):
+        bench.add(f"ECU step, allocation, each after {period * 1e3:g} ms idle, p{q}",
+                  float(np.percentile(idle, q)) * US, "us", float(np.percentile(hot, q)) * US,
+                  f"back to back, same inputs, p{q}")
 
 
 def run(bench) -> None:
@@ -55,6 +84,7 @@ def run(bench) -> None:
             base = stats["integrated"][q] if m != "integrated" else None
             bench.add(f"ECU step, {m}, {q}", stats[m][q] * US, "us", base and base * US,
                       f"integrated {q}" if base else None)
+    idle_cost(bench)
     rt = {}
     for k in range(2):
         for m in ("integrated", "allocation"):
