@@ -131,12 +131,14 @@ class SensorFaults:
         if not self.any:                            # every cycle of a healthy car: nothing to build
             return []
         out = [name for name in SENSORS if getattr(self, name)]
-        out += [f"wheel_speed_{w}" for w, bad in zip(WHEELS, self.wheel_speed) if bad]
+        out += [n for n, bad in zip(WHEEL_SENSORS, self.wheel_speed) if bad]
         return out
 
 
 SENSORS = tuple(f.name for f in fields(SensorFaults) if f.name != "wheel_speed")   # in field order
-SENSOR_BITS = (*SENSORS, *(f"wheel_speed_{w}" for w in WHEELS))   # bit i of the logged `implausible` mask
+WHEEL_SENSORS = tuple(f"wheel_speed_{w}" for w in WHEELS)
+NO_FAULTS = SensorFaults()
+SENSOR_BITS = (*SENSORS, *WHEEL_SENSORS)   # bit i of the logged `implausible` mask
 ABS_NEEDS_NOT = frozenset({"yaw_rate", "lat_accel", "handwheel"})  # without these ABS still works; the others: passive
 
 
@@ -174,6 +176,14 @@ class PlausibilityMonitor:
         self._shrink = (vm.rolling_radius_per_load_front_mpn,) * 2 + (vm.rolling_radius_per_load_rear_mpn,) * 2
         f0, r0 = vm.static_wheel_load_n
         self._static = (f0, f0, r0, r0)
+        # what every cycle would compute again from the tuning and the vehicle
+        self._tol = math.radians(tuning.yaw_tolerance_dps)
+        self._min_speed = tuning.min_speed_kmh / 3.6
+        self._braking_pa = bar_to_pa(tuning.braking_bar)
+        self._pitch = 1.0 + G * vm.pitch_gradient_radpmps2
+        self._roll = 1.0 + G * vm.roll_gradient_radpmps2
+        self._wheel_max_yaw = math.radians(tuning.wheel_max_yaw_dps)
+        self._stuck_max_yaw = math.radians(tuning.straight_yaw_dps) * 5
         self.reset()
 
     def reset(self) -> None:
@@ -196,9 +206,7 @@ class PlausibilityMonitor:
 
     # --- helpers ------------------------------------------------------------------------------------------------
     def _agree(self, a: float, b: float, widen: float = 1.0) -> bool:
-        t = self.t
-        return abs(a - b) <= widen * (math.radians(t.yaw_tolerance_dps)
-                                      + t.yaw_tolerance_relative * max(abs(a), abs(b)))
+        return abs(a - b) <= widen * (self._tol + self.t.yaw_tolerance_relative * max(abs(a), abs(b)))
 
     def _at_cg(self, inp: Inputs, r: float, ax: float, ay: float) -> list[float]:
         vm = self.vm
@@ -217,8 +225,8 @@ class PlausibilityMonitor:
         known = self.faults
         out_of = bad | set(known.names())                 # not to be used as references
 
-        moving = math.isfinite(speed) and speed > t.min_speed_kmh / 3.6
-        pressing = "master_pressure" not in out_of and inp.master_pressure > bar_to_pa(t.braking_bar)
+        moving = math.isfinite(speed) and speed > self._min_speed
+        pressing = "master_pressure" not in out_of and inp.master_pressure > self._braking_pa
         # a brake acts a little after its command ends (the hydraulics' lag, the wheel's recovery)
         self.since_driver = 0.0 if pressing else self.since_driver + dt
         self.since_wheel = [0.0 if b else s_ + dt for b, s_ in zip(wheels_braked, self.since_wheel)]
@@ -226,19 +234,19 @@ class PlausibilityMonitor:
         held = tuple(s_ <= t.brake_hold_s for s_ in self.since_wheel)
         braked = driver_brakes or any(held)
         r = inp.yaw_rate
-        ax = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2) if "long_accel" not in out_of else 0.0
+        ax = inp.long_accel / self._pitch if "long_accel" not in out_of else 0.0
         if "lat_accel" not in out_of and "yaw_rate" not in out_of:
             if self.r_prev is not None:
                 self.r_dot = lag(self.r_dot, (r - self.r_prev) / dt, dt, 0.05)
-            ay = (inp.lat_accel - self.r_dot * vm.imu_x_m) / (1.0 + G * vm.roll_gradient_radpmps2)
+            ay = (inp.lat_accel - self.r_dot * vm.imu_x_m) / self._roll
         else:
-            ay = inp.lat_accel / (1.0 + G * vm.roll_gradient_radpmps2) if "lat_accel" not in out_of else 0.0
+            ay = inp.lat_accel / self._roll if "lat_accel" not in out_of else 0.0
         self.r_prev = r if "yaw_rate" not in out_of else None
         self.ay_lag = lag(self.ay_lag, ay, dt, t.roll_lag_s)
 
-        wheels_ok = [f"wheel_speed_{w}" not in out_of for w in WHEELS]
+        wheels_ok = [n not in out_of for n in WHEEL_SENSORS]
         at_cg = self._at_cg(inp, r if "yaw_rate" not in out_of else 0.0, ax, ay) if all(
-            math.isfinite(w) for w in inp.wheel_speed) else [math.nan] * 4
+            map(math.isfinite, inp.wheel_speed)) else [math.nan] * 4
 
         yaw_fault = lat_fault = single = None
         self.suspect = False
@@ -299,13 +307,13 @@ class PlausibilityMonitor:
 
         # the wheels against each other
         wheel_faults = []
-        rolling = (abs(r) < math.radians(t.wheel_max_yaw_dps) and speed > t.wheel_min_speed_mps
-                   and abs(ay) < t.wheel_max_accel_mps2)
+        rolling = moving and (abs(r) < self._wheel_max_yaw and speed > t.wheel_min_speed_mps
+                              and abs(ay) < t.wheel_max_accel_mps2)
         for i in range(4):
             checks = self.wheel_checks[i]
             slow = fast = stuck = None
-            others = [at_cg[j] for j in range(4) if j != i and wheels_ok[j]]
-            if moving and rolling and wheels_ok[i] and len(others) >= 2 and all(math.isfinite(o) for o in others):
+            others = [at_cg[j] for j in range(4) if j != i and wheels_ok[j]] if rolling and wheels_ok[i] else ()
+            if len(others) >= 2 and all(map(math.isfinite, others)):
                 others.sort()
                 ref = others[len(others) // 2] if len(others) % 2 else 0.5 * (others[0] + others[1])
                 vi = at_cg[i]
@@ -318,7 +326,7 @@ class PlausibilityMonitor:
                 reading = inp.wheel_speed[i]
                 free = [at_cg[j] for j in range(4) if j != i and wheels_ok[j] and not held[j]]
                 normal = (unbraked and not driver_brakes and len(free) >= 2 and abs(ay) < t.stuck_max_accel_mps2
-                          and abs(r) < math.radians(t.straight_yaw_dps) * 5)
+                          and abs(r) < self._stuck_max_yaw)
                 if normal:
                     # the reference is the other free wheels only while they agree with each other and the
                     # speed (none spinning or slipping)
@@ -343,7 +351,7 @@ class PlausibilityMonitor:
         finite = [w for w, ok in zip(at_cg, wheels_ok) if ok and math.isfinite(w)]
         if (self.v_prev is not None and moving and speed > t.long_min_speed_mps and "long_accel" not in bad
                 and math.isfinite(inp.long_accel)):
-            ax_m = inp.long_accel / (1.0 + G * vm.pitch_gradient_radpmps2)
+            ax_m = inp.long_accel / self._pitch
             self.ax_f = lag(self.ax_f, ax_m, dt, t.long_filter_s)
             self.vdot_f = lag(self.vdot_f, (speed - self.v_prev) / dt, dt, t.long_filter_s)
             agree = (len(finite) >= 3 and max(finite) - min(finite) <= t.wheel_spread_relative * speed
@@ -382,11 +390,14 @@ class PlausibilityMonitor:
         self.checks["pressure"].step(p_fault, dt, t.pressure_confirm_s, t.decay)
 
         inv = self.invalid
+        if not inv and not any(wheel_faults) and not any(d.latched for d in c.values()):
+            self.faults = NO_FAULTS                     # a healthy car's cycle: nothing to build
+            return self.faults
         self.faults = SensorFaults(
             yaw_rate="yaw_rate" in inv or c["yaw"].latched or c["yaw_single"].latched,
             lat_accel="lat_accel" in inv or c["lat"].latched,
             long_accel="long_accel" in inv or c["long"].latched,
-            wheel_speed=tuple(f"wheel_speed_{w}" in inv or f for w, f in zip(WHEELS, wheel_faults)),
+            wheel_speed=tuple(n in inv or f for n, f in zip(WHEEL_SENSORS, wheel_faults)),
             handwheel="handwheel" in inv or c["handwheel"].latched,
             master_pressure="master_pressure" in inv or c["pressure"].latched)
         return self.faults
