@@ -142,12 +142,20 @@ def test_udp_sockets_are_pinned_to_loopback(buses, udp_spec):
     assert _igmp_devices(group) == ["lo"]
 
 
+SNIFFER_BUFFER = 8 << 20     # the sniffer sees every test's traffic on every interface: room for a busy moment
+
+
 def _packet_socket() -> socket.socket:
     eth_p_all = 0x0003
     try:
-        return socket.socket(socket.AF_PACKET, socket.SOCK_DGRAM, socket.htons(eth_p_all))
+        sock = socket.socket(socket.AF_PACKET, socket.SOCK_DGRAM, socket.htons(eth_p_all))
     except (AttributeError, PermissionError) as error:
         pytest.skip(f"cannot watch every interface ({error}): needs Linux packet sockets and CAP_NET_RAW")
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, getattr(socket, "SO_RCVBUFFORCE", 33), SNIFFER_BUFFER)  # beyond rmem_max
+    except OSError:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, SNIFFER_BUFFER)
+    return sock
 
 
 def _interfaces_carrying(sniffer: socket.socket, group: str, port: int) -> Counter:
@@ -165,14 +173,22 @@ def _interfaces_carrying(sniffer: socket.socket, group: str, port: int) -> Count
 
 
 def test_udp_no_packet_leaves_loopback(buses, udp_spec):
+    """Every frame sent is looked for on every interface. The sniffer is drained after each frame, and a round of
+    20 is sent again (up to 5 rounds) while it has seen none: other tests' traffic in parallel can overrun a packet
+    socket, which loses packets but never puts ours on another interface."""
     group, port = group_port(udp_spec)
+    seen: Counter = Counter()
     with _packet_socket() as sniffer:
         sniffer.setblocking(False)
         tx, rx = buses(udp_spec), buses(udp_spec)
-        for seq in range(20):
-            tx.send(can.Message(arbitration_id=seq, is_extended_id=False, data=b"x"))
-        assert all(rx.recv(2.0) is not None for _ in range(20))
-        seen = _interfaces_carrying(sniffer, group, port)
+        for _ in range(5):
+            for seq in range(20):
+                tx.send(can.Message(arbitration_id=seq, is_extended_id=False, data=b"x"))
+                seen += _interfaces_carrying(sniffer, group, port)
+            assert all(rx.recv(2.0) is not None for _ in range(20))
+            seen += _interfaces_carrying(sniffer, group, port)
+            if seen:
+                break
     assert seen, "the packet socket saw none of the frames: the check proves nothing"
     assert set(seen) == {"lo"}, seen
 
