@@ -129,10 +129,15 @@ def check_timing(tim: dict) -> None:
         assert np.isfinite(f[name]["ratio"]["p50_s"]), name
 
 
+# steering that keeps the controller busy from 1 s to 7 s: a restart that takes seconds on a loaded host still finds
+# something to control (after the sine with dwell's 4 s there is none: a restart seen taking 4.5 s found nothing)
+RESTART_SCENARIO = "paper_sine"
+
+
 def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_control(udp_spec, tmp_path):
-    inproc(tmp_path / "inproc", 8.0)
+    inproc(tmp_path / "inproc", 8.0, RESTART_SCENARIO)
     code, log = hil_run(tmp_path / "bus", udp_spec, "realtime", 8.0, "--no-baselines", "--inject",
-                        "kill:ecu@1.3", "--inject", "restart:ecu@1.5")
+                        "kill:ecu@1.3", "--inject", "restart:ecu@1.5", scenario=RESTART_SCENARIO)
     assert code == 0, log
     out = tmp_path / "bus"
     rep, _ = load(out)
