@@ -46,12 +46,9 @@ def step_times(mode: str) -> np.ndarray:
         inproc.EcuCore = real
 
 
-def replayed(mode: str, idle_s: float) -> np.ndarray:
-    """The mode's steps on its recorded inputs, on a new core, each after `idle_s` of sleep."""
-    setup = resolve(SCENARIO, "sedan", mode, sets=SETS)
-    step_times(mode)
-    inputs = list(TimedCore.inputs)
-    core = inproc.EcuCore(mode, vehicle_model(setup.vehicle), setup.tuning)
+def replayed(setup, inputs: list, idle_s: float) -> np.ndarray:
+    """Steps on recorded inputs, on a new core, each after `idle_s` of sleep."""
+    core = inproc.EcuCore(setup.mode, vehicle_model(setup.vehicle), setup.tuning)
     out = []
     for inp in inputs:
         if idle_s:
@@ -63,8 +60,10 @@ def replayed(mode: str, idle_s: float) -> np.ndarray:
 
 
 def idle_cost(bench) -> None:
-    period = resolve(SCENARIO, "sedan", "allocation", sets=SETS).tuning.period_s
-    hot, idle = replayed("allocation", 0.0), replayed("allocation", period)
+    setup = resolve(SCENARIO, "sedan", "allocation", sets=SETS)
+    step_times("allocation")                        # records the closed loop's inputs once
+    inputs, period = list(TimedCore.inputs), setup.tuning.period_s
+    hot, idle = replayed(setup, inputs, 0.0), replayed(setup, inputs, period)
     for q in (50, 99):
         bench.add(f"ECU step, allocation, each after {period * 1e3:g} ms idle, p{q}",
                   float(np.percentile(idle, q)) * US, "us", float(np.percentile(hot, q)) * US,

@@ -75,7 +75,7 @@ def test_beyond_the_peak_a_step_back_towards_it_raises_the_force(sigma):
     assert rill(sigma - 0.4, k) > rill(sigma, k)
 
 
-def sliding_rear(vm, alpha_f: float, mu: float = 0.3):
+def sliding_rear(alpha_f: float, mu: float = 0.3):
     """A car yawing right beyond its reference at friction `mu`, the rear out (sideslip 8 deg): every law asks a
     countersteer (a positive AFS angle); its front axle at slip angle alpha_f."""
     return Situation(dt=0.01, speed=22.0, yaw_rate=-0.30, ref_yaw_rate=-0.15, yaw_error=-0.15, yaw_error_rate=0.0,
@@ -87,7 +87,7 @@ def sliding_rear(vm, alpha_f: float, mu: float = 0.3):
 @pytest.mark.parametrize("mode", ["afs", "parallel"])
 def test_the_standalone_afs_countersteers_only_while_the_front_has_authority(vm, mode):
     peak = math.radians(T.front_peak_slip_deg) * 0.3
-    within = EcuCore(mode, vm, load_tuning()).mode.step(sliding_rear(vm, -0.5 * peak))
+    within = EcuCore(mode, vm, load_tuning()).mode.step(sliding_rear(-0.5 * peak))
     assert within.afs_on and within.afs_target > 0.0
-    beyond = EcuCore(mode, vm, load_tuning()).mode.step(sliding_rear(vm, -2.0 * peak))
+    beyond = EcuCore(mode, vm, load_tuning()).mode.step(sliding_rear(-2.0 * peak))
     assert beyond.afs_target is None                        # the law fades out
