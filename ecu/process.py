@@ -77,6 +77,7 @@ class EcuConfig:
     key: bytes | None = None                # the run's SecOC key (None: no authentication)
     peer_timeout_s: float | None = None     # no sensor frame this long after the start: exit 1 (None: wait)
     loop: str = "event"                     # realtime: "event" (step on each complete sample) or "phase"
+    standby: bool = False                   # a restarted ECU: ready without the bus, opened on the start
 
     @property
     def process_name(self) -> str:
@@ -140,8 +141,9 @@ class EcuProcess(Node):
         if cfg.loop not in LOOPS:
             raise ValueError(f"loop must be one of {LOOPS}, got {cfg.loop!r}")
         self.event_driven = cfg.clock == "realtime" and cfg.loop == "event"
-        self.rt_setup, self.bus, self.description, self.rx = open_node("ECU", cfg.bus, cfg.rt, cfg.cpu,
-                                                                      reader=not self.event_driven)
+        self.rt_setup = self.bus = self.description = self.rx = None
+        if not cfg.standby:
+            self.open_bus()
         self.rows = RowWriter(csv.path, cfg.append) if csv and not self.log.on else None
         self.booked = 0                  # rows of ecu.csv (and of the recording's ECU table)
         self.tx_errors = 0
@@ -153,6 +155,16 @@ class EcuProcess(Node):
         self.steps = self.held = self.catch_ups = 0
         self.unbooked: list = []         # (t, outputs) of the steps whose row is not written yet
         self.budget = Budget(BUDGET_PARTS)
+
+    def open_bus(self) -> None:
+        self.rt_setup, self.bus, self.description, self.rx = open_node("ECU", self.cfg.bus, self.cfg.rt, self.cfg.cpu,
+                                                                      reader=not self.event_driven)
+
+    def on_start(self) -> None:
+        """A standby ECU joins the bus only now: a socket opened while it stood by would hold its predecessor's
+        frames, stale samples with old counters, and reading them through would delay its first cycle."""
+        if self.bus is None:
+            self.open_bus()
 
     # --- one cycle -------------------------------------------------------------------------------------------
     def step(self, t: float) -> None:
@@ -374,11 +386,12 @@ class EcuProcess(Node):
                 "timing": timing, "health": self.frames.auth.health(), "auth": self.frames.auth.status(),
                 "security": self.frames.auth.security(),
                 "tx_errors": self.tx_errors,
-                "rx_errors": self.rx.errors, "faults_at_exit": faults, "rt_setup": self.rt_setup}
+                "rx_errors": self.rx.errors if self.rx else 0, "faults_at_exit": faults, "rt_setup": self.rt_setup}
 
     def close(self, started: bool = True) -> None:
-        self.rx.close()
-        self.bus.shutdown()
+        if self.bus is not None:            # a standby stopped before its start never opened it
+            self.rx.close()
+            self.bus.shutdown()
         steps = [self.book, self.log_end, self.log.close]      # book: a loop may return before the last book()
         if self.rows is not None:
             steps.append(self.rows.close)

@@ -46,14 +46,23 @@ class RowWriter:
     """csv.DictWriter that writes the header with the first row; `append` continues an existing file."""
 
     def __init__(self, path: str | Path, append: bool = False):
-        path = Path(path)
-        has_rows = append and path.exists() and path.stat().st_size > 0
-        # a failed write names the file and marks it incomplete (common.outfiles)
-        self._f = GuardedFile(path, "a" if append else "w", newline="", buffering=1)
+        self.path, self.append = Path(path), append
+        self._f: GuardedFile | None = None
         self._w: csv.DictWriter | None = None
-        self._header_done = has_rows
+        self._header_done = False
+        if not append:
+            self._open()
+
+    def _open(self) -> None:
+        """A successor's file (a restarted ECU's, which may have stood by while its predecessor wrote) is opened
+        with its first row: only then is it known whether the header is written."""
+        self._header_done = self.append and self.path.exists() and self.path.stat().st_size > 0
+        # a failed write names the file and marks it incomplete (common.outfiles)
+        self._f = GuardedFile(self.path, "a" if self.append else "w", newline="", buffering=1)
 
     def write(self, row: dict) -> None:
+        if self._f is None:
+            self._open()
         if self._w is None:
             self._w = csv.DictWriter(self._f, fieldnames=list(row))
             if not self._header_done:
@@ -63,6 +72,8 @@ class RowWriter:
 
     def write_values(self, t: float, values: list) -> None:
         """ecu_row(t, o)'s row from t and output_values(o) (floats and bools only: nothing csv would quote)."""
+        if self._f is None:
+            self._open()
         if not self._header_done:
             self._f.write(",".join(HEADER) + LINE_END)
             self._header_done = True
@@ -70,4 +81,5 @@ class RowWriter:
         self._f.flush()
 
     def close(self) -> None:
-        self._f.close()
+        if self._f is not None:
+            self._f.close()

@@ -88,8 +88,8 @@ class BusRun:
         self.plant_sets, self.ecu_sets = process_sets(cfg.sets)
         self.observer: BusObserver | None = None
         self.plant: Child | None = None
-        self.ecus: list[Child] = []
-        self.pending: list[Child] = []          # restarted ECUs waiting for READY
+        self.ecus: list[Child] = []             # the ECUs started, in order
+        self.standby: list[Child] = []          # one ready ECU per restart asked, in order (see hil.faults)
         self.t0: float | None = None
         self.outcome = "not started"
         self.plant_ended_early = False
@@ -116,14 +116,11 @@ class BusRun:
         argv = [sys.executable, "-m", "ecu", "--mode", c.mode, "--vehicle-model", str(self.out / "ecu_vehicle.toml"),
                 "--tuning", c.tuning, "--loop", c.ecu_loop, "--phase", repr(ECU_PHASE_S), "--status",
                 "ecu.json" if n == 1 else f"ecu_{n}.json"]
-        argv += ["--append"] if n > 1 else []
+        argv += ["--append", "--standby"] if n > 1 else []
         return argv + self.node_argv(c.ecu_cpu, self.ecu_sets)
 
-    def spawn_ecu(self) -> Child:
-        n = len(self.ecus) + 1
-        child = Child("ecu" if n == 1 else f"ecu#{n}", self.ecu_argv(n), self.out / "ecu.log")
-        self.ecus.append(child)
-        return child
+    def spawn_ecu(self, n: int) -> Child:
+        return Child("ecu" if n == 1 else f"ecu#{n}", self.ecu_argv(n), self.out / "ecu.log")
 
     @property
     def ecu(self) -> Child | None:
@@ -154,8 +151,10 @@ class BusRun:
                                     self.cfg.log_channel)
         print(self.observer.description, flush=True)
         self.plant = Child("plant", self.plant_argv(), self.out / "plant.log")
-        self.spawn_ecu()
-        children = [self.plant, self.ecu]
+        self.ecus.append(self.spawn_ecu(1))
+        restarts = sum(i.action == "restart" for i in self.injections)
+        self.standby = [self.spawn_ecu(n) for n in range(2, 2 + restarts)]
+        children = [self.plant, self.ecu, *self.standby]        # all set up before the run's clock starts
         wait = start_timeout(self.cfg.start_timeout_s)
         limit = time.monotonic() + wait
         while not all(c.ready.is_set() for c in children):
@@ -170,7 +169,7 @@ class BusRun:
                 return False
             time.sleep(POLL_S)
         self.t0 = time.monotonic() + START_MARGIN_S
-        for c in children:
+        for c in (self.plant, self.ecu):
             c.start(self.t0)
         self.outcome = "running"
         print(f"[hil] started: {self.cfg.clock} over the bus, t0 = {self.t0:.3f}", flush=True)
@@ -183,7 +182,6 @@ class BusRun:
                 self.outcome = f"interrupted ({guard.reason})"
                 return
             self.inject()
-            self.start_pending()
             code = self.plant.returncode()
             if code is not None:
                 self.plant_ended(code)
@@ -234,8 +232,7 @@ class BusRun:
                 continue
             inj.done = True
             if inj.action == "restart":
-                self.pending.append(self.spawn_ecu())
-                self.note(f"{inj}: restarting the ECU")
+                self.restart(inj)
                 continue
             child = self.plant if inj.target == "plant" else self.ecu
             child.signal(ACTIONS[inj.action])
@@ -243,15 +240,16 @@ class BusRun:
                 child.how = f"{inj.action} injected at t = {self.observer.sim_time:.3f} s"
             child.event(f"{inj} (plant time {self.observer.sim_time:.3f} s)")
 
-    def start_pending(self) -> None:
-        for child in list(self.pending):
-            if child.ready.is_set():
-                child.start(self.t0)
-                self.pending.remove(child)
-                child.event("started")
-            elif not child.alive():
-                self.pending.remove(child)
-                child.event(f"exited with code {child.returncode()} before it was ready")
+    def restart(self, inj: Injection) -> None:
+        """The next standby ECU takes over: it joins the run's clock now."""
+        child = self.standby.pop(0)
+        if not child.alive():
+            child.event(f"exited with code {child.returncode()} while it stood by: no restart")
+            return
+        self.note(f"{inj}: restarting the ECU")
+        child.start(self.t0)
+        self.ecus.append(child)
+        child.event("started")
 
     def watch_ecus(self) -> None:
         for child in self.ecus:
@@ -271,7 +269,7 @@ class BusRun:
             self.kill_hung(self.plant, limit)
             return
         ecu = self.ecu
-        if (ecu and ecu.alive() and ecu.started_at and ecu not in self.pending and plant_silent < limit
+        if (ecu and ecu.alive() and ecu.started_at and plant_silent < limit
                 and self.observer.silent_for("ECU", ecu.started_at) > limit):
             self.kill_hung(ecu, limit)
 
@@ -289,10 +287,13 @@ class BusRun:
         if self.plant is not None:
             self.plant.stop(0.0)
         for child in self.ecus:
-            if child in self.pending or not child.started_at:
+            if not child.started_at:
                 child.stop(0.0)
             else:
                 child.stop(END_GRACE_S if plant_done else DEAD_PLANT_GRACE_S)
+        for child in self.standby:              # restarts the run did not reach
+            child.stop(0.0)
+            child.event("stood by, never started: the run ended before its restart")
         if self.observer is not None:
             self.observer.stop()
 

@@ -4,7 +4,12 @@ carries it in PLANT_SimTime), so the same fault lands at the same point in real 
     kill:ecu@1.0      SIGKILL (no clean-up: the hard case)
     term:ecu@1.0      SIGTERM (a clean stop)
     stop:ecu@1.0      SIGSTOP: the process hangs (the harness must notice)
-    restart:ecu@2.0   start a new ECU process (after a kill or term)
+    restart:ecu@2.0   a new ECU process takes over (after a kill or term)
+
+A restart's ECU is started with the others and stands by, set up (imports, bus, codec) but not stepping, until T:
+its first cycle then follows T by one sensor sample, whatever the host's load does to a Python start-up (seconds
+on a loaded machine). It starts as a rebooted ECU does: without the state, counters or latched faults of the one
+it replaces, and without the frames that came before T.
 """
 from __future__ import annotations
 

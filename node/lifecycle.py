@@ -3,7 +3,8 @@ the harness is gone.
 
 Handshake with a harness (``--wait-start``): the process prints ``READY`` once its bus is open and its code warm,
 then reads ``START <t0>`` from stdin, t0 being the run's start on the monotonic clock (the same instant in every
-process). End of stdin before that means the harness gave up.
+process). End of stdin before that means the harness gave up. A standby ECU (``--standby``, for a restart) is
+READY before it opens its bus, and joins the bus when it is started, t0 then being in the past.
 """
 from __future__ import annotations
 
@@ -172,6 +173,7 @@ class Node:
             return 1
         failure = None
         try:
+            self.on_start()
             (self.run_lockstep if self.cfg.clock == "lockstep" else self.run_realtime)()
             if not self.alone:
                 self.exit = self.ended_as()
@@ -190,6 +192,9 @@ class Node:
         if failure is not None:
             raise failure                   # the first error is the one named
         return 1 if self.alone else 0
+
+    def on_start(self) -> None:
+        """What a process does once the harness started it, before its loop (nothing by default)."""
 
     def run_realtime(self) -> None:
         raise NotImplementedError

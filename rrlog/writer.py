@@ -69,6 +69,7 @@ class Writer:
         self.sink = Sink(**opened, on_failure=report)
         self.rings: dict[str, RingReader] = {}
         self.csvs: dict[str, CsvRows] = {}
+        self.later: dict[str, CsvSpec] = {}        # CSVs opened once their table has rows
         self.unopened: list[OutputError] = []
         self.deadline: float | None = None           # after a SIGTERM: every wait for rerun ends by then
 
@@ -92,7 +93,11 @@ class Writer:
             self.rings[name] = RingReader(path, width, capacity)       # mapped (and unlinked) even if failed
             self.sink.table(name, mapping, params)
             if csv is not None:
-                self.open_csv(name, CsvSpec(**csv))
+                spec = CsvSpec(**csv)
+                if spec.append:             # a successor's (a restarted ECU's): opened with its first rows, so
+                    self.later[name] = spec     # one standing by neither holds nor waits for its predecessor's lock
+                else:
+                    self.open_csv(name, spec)
         elif kind == "scalars":
             self.drain()
             self.sink.scalars(*msg[1:])
@@ -119,12 +124,17 @@ class Writer:
         all failed keeps its rows in the ring (they go nowhere)."""
         recording = self.sink.failed is None
         for name, ring in self.rings.items():
+            later = name in self.later
             out = self.csvs.get(name)
             to_csv = out is not None and out.failed is None
-            if not (recording or to_csv):
+            if not (recording or to_csv or later):
                 continue
             dropped = ring.dropped
             block = ring.take()
+            if later and (len(block) or ring.dropped):
+                self.open_csv(name, self.later.pop(name))
+                out = self.csvs.get(name)
+                to_csv = out is not None and out.failed is None
             if to_csv and ring.dropped > dropped:
                 out.lost(ring.dropped)
             elif to_csv:

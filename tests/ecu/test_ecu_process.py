@@ -126,3 +126,10 @@ def test_sample_is_complete_when_every_sensor_and_the_time_frame_are_new():
         assert not s.complete(name, True)
     assert s.complete("PLANT_SimTime", True)                      # the time frame closes the plant's cycle
     assert not s.complete(None, True)
+
+
+def test_a_standby_ecu_without_a_harness_to_start_it_is_refused_in_one_line(udp_spec, tmp_path, capsys):
+    from ecu.cli import main
+    code = main(["--bus", udp_spec, "--vehicle-model", str(tmp_path / "v.toml"), "--standby"])
+    assert code == 2
+    assert capsys.readouterr().err.strip() == "error: --standby waits for a harness's start: it needs --wait-start"

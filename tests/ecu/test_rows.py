@@ -46,3 +46,18 @@ def test_a_real_cores_rows_read_the_same_and_append_continues_without_a_header(t
     more.close()
     text = (tmp_path / "joined.csv").read_bytes()
     assert text.count(b"time_s") == 1 and text.endswith(b"\r\n") and text.count(b"\r\n") == 202
+
+
+def test_a_successor_made_before_its_predecessor_wrote_still_writes_no_second_header(tmp_path):
+    """A standby ECU (a restart) makes its writer at the run's start, before the first ECU's first row."""
+    path = tmp_path / "ecu.csv"
+    later = RowWriter(path, append=True)
+    assert not path.exists()                                   # nothing opened while it stands by
+    first = RowWriter(path)
+    values = [0.0] * len(FIELDS)
+    first.write_values(0.0, values)
+    first.close()
+    later.write_values(1.0, values)
+    later.close()
+    text = path.read_bytes()
+    assert text.count(b"time_s") == 1 and text.count(b"\r\n") == 3

@@ -129,15 +129,16 @@ def check_timing(tim: dict) -> None:
         assert np.isfinite(f[name]["ratio"]["p50_s"]), name
 
 
-# steering that keeps the controller busy from 1 s to 7 s: a restart that takes seconds on a loaded host still finds
-# something to control (after the sine with dwell's 4 s there is none: a restart seen taking 4.5 s found nothing)
+# steering that keeps the controller busy from 1 s to 7 s: the ECU is missed between the kill and the restart
 RESTART_SCENARIO = "paper_sine"
+KILL_S, RESTART_S = 1.3, 2.0
+TAKE_OVER_S = 0.5           # the standby's first commands after the restart: one sample, and a loaded host's stalls
 
 
 def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_control(udp_spec, tmp_path):
     inproc(tmp_path / "inproc", 8.0, RESTART_SCENARIO)
     code, log = hil_run(tmp_path / "bus", udp_spec, "realtime", 8.0, "--no-baselines", "--inject",
-                        "kill:ecu@1.3", "--inject", "restart:ecu@1.5", scenario=RESTART_SCENARIO)
+                        f"kill:ecu@{KILL_S}", "--inject", f"restart:ecu@{RESTART_S}", scenario=RESTART_SCENARIO)
     assert code == 0, log
     out = tmp_path / "bus"
     rep, _ = load(out)
@@ -150,11 +151,11 @@ def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_contro
     t = c["time_s"]
     requests = [c["afs_request_rad"]] + [c[f"brake_request_{w}_pa"] for w in ("fl", "fr", "rl", "rr")]
     active = np.any([r != 0.0 for r in requests], axis=0)
-    fallback = 1.3 + TIMEOUT_S + 0.05
+    fallback = KILL_S + TIMEOUT_S + 0.05
     back = t[(t > fallback) & active][0]                    # plant time at which commands came back
     dead = (t > fallback) & (t < back)
-    # requests released while the ECU was gone (a restart took up to 3.6 s on a loaded host) ...
-    assert dead.sum() >= 20 and back < 7.0, (back, log)
+    # requests released while the ECU was gone; the standby ECU takes over at the restart, not seconds later
+    assert RESTART_S < back < RESTART_S + TAKE_OVER_S and dead.sum() >= 40, (back, log)
     assert np.any(ref["afs_request_rad"][dead] != 0.0)      # ... where the ECU would have been steering
     assert np.any(np.diff(c["handwheel_rad"][dead]) != 0)   # the driver steers on
     assert np.any(c["afs_request_rad"][t > back] != 0.0)    # control resumed

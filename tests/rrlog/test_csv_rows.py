@@ -134,3 +134,27 @@ def test_rows_lost_in_the_ring_mark_the_csv_incomplete_and_name_it(tmp_path):
         assert e is w.failed
     else:
         raise AssertionError("close() must raise the CSV's error")
+
+
+def test_a_successors_writer_opens_its_csv_only_with_its_first_rows(tmp_path):
+    """A restarted ECU stands by from the run's start while its predecessor writes ecu.csv: its writer must not
+    wait for the file (its messages would stall) nor hold it (the predecessor could not write); its rows follow."""
+    path = tmp_path / "x.csv"
+    first = CsvRows(CsvSpec(str(path), HEADER, SPEC_FLAGS))
+    first.write(np.array([[0.0, 0.0, 1.0, 1.0, 2.0]]))
+    w = Writer({"application_id": "t", "recording_id": new_recording_id(), "process": "x",
+                "path": str(tmp_path / "x.rrd"), "live": None, "blueprint": None, "name": None, "flush_s": 0.25})
+    ring = RingWriter(5, 16, "x")
+    start = time.monotonic()
+    w.handle(("table", "x", str(ring.path), 5, 16, MAPPING, SERIES,
+              {"path": str(path), "header": HEADER, "flags": SPEC_FLAGS, "append": True}))
+    w.drain()                                                    # no rows yet: nothing opened
+    assert time.monotonic() - start < 1.0 and w.failed is None
+    first.write(np.array([[0.01, 0.0, 3.0, 0.0, 4.0]]))          # the predecessor still writes
+    first.close()
+    ring.row()[:] = (0.02, 0.0, 5.0, 1.0, 6.0)
+    ring.commit()
+    w.drain()
+    w.close()
+    assert path.read_bytes() == dictwriter_bytes([(0.0, 1.0, True, 2.0), (0.01, 3.0, False, 4.0),
+                                                  (0.02, 5.0, True, 6.0)])
