@@ -20,7 +20,8 @@ demo: $(STAMP)
 test: $(STAMP)
 	@# compile the plant's kernels once, so that no test worker compiles beside a real-time test
 	$(PY) -c "from plant_sim.simulate import warm_up; warm_up()"
-	$(PY) -m pytest -q -n 2 --dist loadgroup
+	@# the slowest tests are listed: the suite must stay within 20 minutes on a 2-core machine
+	$(PY) -m pytest -q -n 2 --dist loadgroup --durations=25
 
 bench: $(STAMP)
 	$(PY) -m bench
