@@ -244,7 +244,7 @@ class BusRun:
         """The next standby ECU takes over: it joins the run's clock now."""
         child = self.standby.pop(0)
         if not child.alive():
-            child.event(f"exited with code {child.returncode()} while it stood by: no restart")
+            self.note(f"{inj}: no restart, the standby {child.name} exited with code {child.returncode()}")
             return
         self.note(f"{inj}: restarting the ECU")
         child.start(self.t0)
@@ -293,7 +293,7 @@ class BusRun:
                 child.stop(END_GRACE_S if plant_done else DEAD_PLANT_GRACE_S)
         for child in self.standby:              # restarts the run did not reach
             child.stop(0.0)
-            child.event("stood by, never started: the run ended before its restart")
+            self.note(f"{child.name} stood by and was never started: the run ended before its restart")
         if self.observer is not None:
             self.observer.stop()
 

@@ -178,10 +178,15 @@ def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_contro
 
 
 def test_killed_plant_ecu_reports_the_timeout_and_exits_cleanly(udp_spec, tmp_path):
-    code, log = hil_run(tmp_path, udp_spec, "realtime", 3.0, "--no-baselines", "--inject", "kill:plant@1.0")
+    # the restart asked for is never reached (plant time stops at the kill): its standby ECU is stopped too
+    code, log = hil_run(tmp_path, udp_spec, "realtime", 3.0, "--no-baselines", "--inject", "kill:plant@1.0",
+                        "--inject", "restart:ecu@2.0")
     assert code == 0, log
     rep, _ = load(tmp_path)
     assert rep["outcome"].startswith("plant ended early") and "kill injected" in rep["processes"]["plant"]["how"]
+    assert "ecu#2 stood by and was never started: the run ended before its restart" in rep["processes"]["events"]
+    assert rep["processes"]["injected"] == ["kill:plant@1"] and len(rep["processes"]["ecu"]) == 1
+    assert json.loads((tmp_path / "ecu_2.json").read_text())["exit"].startswith("stopped before start")
     ecu = rep["processes"]["ecu"][0]
     assert ecu["exit_code"] == 0
     status = json.loads((tmp_path / "ecu.json").read_text())
