@@ -132,7 +132,7 @@ def check_timing(tim: dict) -> None:
 # steering that keeps the controller busy from 1 s to 7 s: the ECU is missed between the kill and the restart
 RESTART_SCENARIO = "paper_sine"
 KILL_S, RESTART_S = 1.3, 2.0
-TAKE_OVER_S = 0.5           # the standby's first commands after the restart: one sample, and a loaded host's stalls
+TAKE_OVER_S = 1.0           # the standby's first commands after the restart: a sample, the harness's poll, stalls
 
 
 def test_killed_ecu_plant_goes_on_under_the_driver_then_a_restart_resumes_control(udp_spec, tmp_path):
