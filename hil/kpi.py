@@ -81,7 +81,8 @@ def spun(c: dict) -> bool:
 
 def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float, end_s: float = math.inf) -> dict:
     """The general KPIs; the response ones (yaw-rate error, peak sideslip, AFS use) over the manoeuvre, from the
-    start of steering to end_s (manoeuvre_end_s), the others over the run."""
+    start of steering to end_s (manoeuvre_end_s), the speed loss from the run's start to end_s, the others over
+    the run."""
     t = c["time_s"]
     sel = (t >= start_s) & (t <= end_s)
     steered = bool(sel.any())                       # False when the run ended before the steering began
@@ -97,7 +98,7 @@ def general(c: dict, vm: VehicleModel, ref: Reference, start_s: float, end_s: fl
         "yaw_rate_rms_error_dps": math.degrees(float(np.sqrt(np.mean(err ** 2)))) if steered else None,
         "yaw_rate_max_error_dps": math.degrees(float(np.max(np.abs(err)))) if steered else None,
         "peak_sideslip_deg": math.degrees(peak_beta),
-        "speed_loss_kmh": float(mps_to_kmh(c["speed_mps"][0] - c["speed_mps"][-1])),
+        "speed_loss_kmh": float(mps_to_kmh(c["speed_mps"][0] - c["speed_mps"][t <= end_s][-1])),
         "final_speed_kmh": float(mps_to_kmh(c["speed_mps"][-1])),
         "peak_afs_deg": math.degrees(float(np.max(np.abs(afs)))) if steered else 0.0,
         "rms_afs_deg": math.degrees(float(np.sqrt(np.mean(afs ** 2)))) if steered else 0.0,

@@ -130,8 +130,9 @@ def replace_column(c: dict, name: str, value: np.ndarray) -> dict:
 
 
 def test_a_course_run_is_judged_over_the_course_and_a_spin_over_the_run():
-    """ISO 3888-2 judges the passage of the course: the response KPIs stop at the first sample whose CG is past the
-    exit lane's end. A sideslip and a yaw-rate error after it do not count; a spin after it does."""
+    """ISO 3888-2 judges the passage of the course: the response KPIs and the speed loss stop at the first sample
+    whose CG is past the exit lane's end. A sideslip, a yaw-rate error and braking after it do not count; a spin
+    after it does."""
     sc = load_scenario("iso3888_2")
     end_x = sc.course.start_x_m + course.COURSE_LENGTH_M
     t = np.round(np.arange(0.0, 8.0, 0.01), 10)
@@ -139,11 +140,15 @@ def test_a_course_run_is_judged_over_the_course_and_a_spin_over_the_run():
     inside, after = np.exp(-((t - 3.0) / 0.2) ** 2), np.exp(-((t - 6.5) / 0.2) ** 2)
     beta = math.radians(3.0) * inside + math.radians(8.0) * after
     yaw = np.where(t > 5.5, 0.2, 0.0)                       # the reference is 0 (no steering): an error after it
-    c = columns(t, x_m=x, sideslip_rad=beta, yaw_rate_radps=yaw)
+    speed = np.where(t < 5.8, 20.0 - 0.5 * t, 17.1 - 4.0 * (t - 5.8))     # 0.5 m/s^2 of drag, braked after it
+    c = columns(t, x_m=x, sideslip_rad=beta, yaw_rate_radps=yaw, speed_mps=speed)
     end = manoeuvre_end_s(c, sc)
     assert end == pytest.approx(t[np.flatnonzero(x > end_x)[0]]) and end < 5.5
     k = general(c, VM, Reference(), 1.0, end)
     assert k["peak_sideslip_deg"] == pytest.approx(3.0)
+    assert k["speed_loss_kmh"] == pytest.approx(0.5 * end * 3.6)                           # the drag up to the end
+    assert k["final_speed_kmh"] == pytest.approx(speed[-1] * 3.6)                          # the run's
+    assert general(c, VM, Reference(), 1.0)["speed_loss_kmh"] == pytest.approx((20.0 - speed[-1]) * 3.6)
     assert k["yaw_rate_rms_error_dps"] == pytest.approx(0.0, abs=1e-12)
     assert general(c, VM, Reference(), 1.0)["peak_sideslip_deg"] == pytest.approx(8.0)    # the whole run
     spin = replace_column(c, "sideslip_rad", beta + math.radians(31.0) * after)
