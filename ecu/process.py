@@ -242,7 +242,9 @@ class EcuProcess(Node):
                         self.step(t)
                 log_security(self.cfg.process_name, self.frames.auth, self.log)
                 if self.steps == before:
-                    if time.monotonic() < deadline:
+                    # a frame from before the deadline: what else came by then is read first (a loop that woke
+                    # late finds it in the socket); a hold now would be stepped after the sample it misses
+                    if arrival < deadline:
                         continue
                 else:
                     self.catch_ups += self.steps - before > 1
@@ -255,7 +257,9 @@ class EcuProcess(Node):
                         self.exit = "duration reached"
                         return
                     continue
-            t = time.monotonic() - t0                 # no sample in time: hold, or the fault path on our clock
+            # no sample by the deadline: hold, or the fault path on our clock, at the deadline (a loop that woke late
+            # still steps in time order: every frame from before it was fed above, the next ones came after it)
+            t = min(time.monotonic(), deadline) - t0
             if self.peer_silent(self.frames.parser.total("accepted") > 0, "sensor frame from the plant"):
                 return
             if self.last_out is None or not self.frames.sensors_valid(t):

@@ -4,6 +4,7 @@ on the plant's last frame."""
 from __future__ import annotations
 
 import json
+import signal
 import math
 import subprocess
 import sys
@@ -133,3 +134,44 @@ def test_a_standby_ecu_without_a_harness_to_start_it_is_refused_in_one_line(udp_
     code = main(["--bus", udp_spec, "--vehicle-model", str(tmp_path / "v.toml"), "--standby"])
     assert code == 2
     assert capsys.readouterr().err.strip() == "error: --standby waits for a harness's start: it needs --wait-start"
+
+
+STALL = (0.505, 0.72)      # s: the ECU is stopped (SIGSTOP) just after a sample, past the frames' timeout ...
+QUIET = (0.51, 0.70)       # ... and the plant silent for most of it, then a sample before the ECU runs again
+
+
+@WALL_CLOCK
+def test_an_ecu_that_wakes_late_steps_in_time_order(udp_spec, tmp_path):
+    """The event loop wakes past its deadline, and past the sensor frames' timeout, with a sample in its socket:
+    what it owed at the deadline (a hold: the frames were still valid then) comes first, then the sample at its
+    arrival, so ecu.csv stays in time order. Judged at its waking, the frames had timed out: the fault path's row
+    would come after the sample it had not read yet."""
+    proc = start_ecu(udp_spec, tmp_path)
+    bus, _ = open_bus(udp_spec, node="plant")
+    frames = PlantFrames()
+    try:
+        t0 = time.monotonic() + 0.2
+        proc.stdin.write(f"START {t0!r}\n")
+        proc.stdin.close()
+        rk = RateKeeper(0.01, t0, "catch_up")
+        while (t := round(rk.wait() * 0.01, 3)) < 1.0:
+            if not QUIET[0] <= t < QUIET[1]:
+                for fid, data in frames.sensor_frames(reading(), t):
+                    bus.send(msg(fid, data))
+            # stopped once the sample before the quiet is in, woken once the one after it is
+            for at, sig, after in ((STALL[0], signal.SIGSTOP, QUIET[0] - 0.01), (STALL[1], signal.SIGCONT, QUIET[1])):
+                if t == round(after, 3):
+                    time.sleep(max(t0 + at - time.monotonic(), 0.0))
+                    proc.send_signal(sig)
+        for frame in frames.end_frames(1.0):
+            bus.send(msg(*frame))
+        assert proc.wait(20) == 0
+    finally:
+        bus.shutdown()
+        proc.kill()
+    r = read_csv_bools(tmp_path / "ecu.csv")
+    t = r["time_s"]
+    assert np.all(np.diff(t) > 0), t[np.flatnonzero(np.diff(t) <= 0)[0] - 2:][:8]
+    assert not np.any((t > STALL[0]) & (t < QUIET[1]))      # stopped: no step
+    woke = (t >= QUIET[1]) & (t < QUIET[1] + 0.05)
+    assert woke.any() and not r["fault_timeout"][woke][0]    # the sample found on waking
