@@ -32,7 +32,6 @@ for _path in (TESTS, TESTS.parent):                 # the helpers from every sub
     if str(_path) not in sys.path:
         sys.path.insert(0, str(_path))
 
-from hil_support import VCAN_VM_GROUP  # noqa: E402
 from node.transport import vcan_ready  # noqa: E402
 from rrlog.privacy import rerun_env  # noqa: E402
 
@@ -49,14 +48,7 @@ def pytest_configure(config: pytest.Config) -> None:
     )
 
 
-def _in_group(item: pytest.Item, name: str) -> bool:
-    return any(m.args[:1] == (name,) for m in item.iter_markers("xdist_group"))
-
-
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    # the vcan VM first: xdist (--dist loadgroup) hands out the largest group (the wall-clock one) first, then
-    # the rest in this order, so the VM starts on the other worker at once instead of last
-    items.sort(key=lambda item: not _in_group(item, VCAN_VM_GROUP))
     if VCAN_OK:
         return
     skip = pytest.mark.skip(reason=f"host: {VCAN_WHY}; tests/test_vcan_vm.py runs it in the vcan VM")

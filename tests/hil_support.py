@@ -16,7 +16,6 @@ ROOT = Path(__file__).resolve().parents[1]
 # Tests that run processes against the wall clock (or the emulated VM, which takes a whole core) share one xdist
 # worker (`make test` runs `--dist loadgroup`), so they never compete with each other for this host's two cores.
 WALL_CLOCK = pytest.mark.xdist_group("wall_clock")
-VCAN_VM_GROUP = "vcan_vm"
 SCENARIO = "fmvss126_swd"
 # the report's sections that must not depend on the wire: everything but what the bus run adds
 BUS_ONLY = ("health", "bus", "clock", "outcome", "processes")

@@ -17,11 +17,9 @@ from pathlib import Path
 import pytest
 
 from node.transport import vcan_ready
-from hil_support import ROOT, VCAN_VM_GROUP, seed_numba_cache
+from hil_support import ROOT, WALL_CLOCK, seed_numba_cache
 
-# The suite's longest test (about 10 min) has a worker of its own from the start (conftest.py collects it first),
-# beside the wall-clock group on the other: at the end of that group, as it was, it ran alone for 10 minutes
-pytestmark = pytest.mark.xdist_group(VCAN_VM_GROUP)
+pytestmark = WALL_CLOCK
 SCRIPT = ROOT / "tools" / "vcan-vm" / "run-in-vcan-vm"
 TIMEOUT_S = 3000            # a hang guard only: on a loaded host the emulated VM takes two or three times its 10 min
 # Numba settings follow the tests into the VM when the caller set them; HIL_NUMBA_SEED names the plant's kernels
