@@ -15,7 +15,7 @@ from hil import plots
 from hil.recording import FILES
 from hil.runner import resolve, run_one
 from hil.screenshot import THEMES, chromium, screenshots
-from hil_support import SCENARIO, WALL_CLOCK
+from hil_support import SCENARIO
 
 DURATION_S = 4.5          # the sine with dwell and the settling after it; a short run loads fast
 TIMEOUT_S = 180.0
@@ -73,7 +73,8 @@ def test_plots_are_found_from_the_panel_borders(tmp_path):
     assert not got.ok and not plots.check(png, "light").theme_ok
 
 
-@WALL_CLOCK
+# not in the wall-clock group: nothing here is timed but the page's load against a generous timeout, and that group's
+# worker is the suite's longest (its real-time runs, then the vcan VM) while the other's ends minutes earlier
 def test_paper_figures_draw_curves_in_light_and_dark(tmp_path):
     ensure_chromium()
     run_one(resolve(SCENARIO, "sedan", "integrated", sets={"duration_s": DURATION_S}), tmp_path, log=FILES)
