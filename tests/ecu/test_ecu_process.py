@@ -76,20 +76,27 @@ def msg(fid: int, data: bytes) -> can.Message:
     return can.Message(arbitration_id=fid, data=data, is_extended_id=False)
 
 
-@WALL_CLOCK
-def test_ecu_process_counts_bus_faults_stops_control_and_resumes(udp_spec, tmp_path):
-    proc = start_ecu(udp_spec, tmp_path)
-    bus, _ = open_bus(udp_spec, node="plant")
+def against_plant(spec: str, out, play):
+    """The ECU process started on `spec` with `play(bus, t0, frames, proc)` as its plant from t0 (the plant's frames
+    built before the start, as a plant's are before it is ready), then its clean exit; what `play` returned."""
+    proc = start_ecu(spec, out)
+    bus, _ = open_bus(spec, node="plant")
     frames = PlantFrames()
     try:
         t0 = time.monotonic() + 0.2
         proc.stdin.write(f"START {t0!r}\n")
         proc.stdin.close()
-        sent = play_plant(bus, t0, frames)
+        result = play(bus, t0, frames, proc)
         assert proc.wait(20) == 0
     finally:
         bus.shutdown()
         proc.kill()
+    return result
+
+
+@WALL_CLOCK
+def test_ecu_process_counts_bus_faults_stops_control_and_resumes(udp_spec, tmp_path):
+    sent = against_plant(udp_spec, tmp_path, lambda bus, t0, frames, _: play_plant(bus, t0, frames))
     status = json.loads((tmp_path / "ecu.json").read_text())
     assert status["exit"] == "plant finished"
     h = status["health"]
@@ -146,13 +153,7 @@ def test_an_ecu_that_wakes_late_steps_in_time_order(udp_spec, tmp_path):
     what it owed at the deadline (a hold: the frames were still valid then) comes first, then the sample at its
     arrival, so ecu.csv stays in time order. Judged at its waking, the frames had timed out: the fault path's row
     would come after the sample it had not read yet."""
-    proc = start_ecu(udp_spec, tmp_path)
-    bus, _ = open_bus(udp_spec, node="plant")
-    frames = PlantFrames()
-    try:
-        t0 = time.monotonic() + 0.2
-        proc.stdin.write(f"START {t0!r}\n")
-        proc.stdin.close()
+    def play(bus, t0, frames, proc):
         rk = RateKeeper(0.01, t0, "catch_up")
         while (t := round(rk.wait() * 0.01, 3)) < 1.0:
             if not QUIET[0] <= t < QUIET[1]:
@@ -165,10 +166,8 @@ def test_an_ecu_that_wakes_late_steps_in_time_order(udp_spec, tmp_path):
                     proc.send_signal(sig)
         for frame in frames.end_frames(1.0):
             bus.send(msg(*frame))
-        assert proc.wait(20) == 0
-    finally:
-        bus.shutdown()
-        proc.kill()
+
+    against_plant(udp_spec, tmp_path, play)
     r = read_csv_bools(tmp_path / "ecu.csv")
     t = r["time_s"]
     assert np.all(np.diff(t) > 0), t[np.flatnonzero(np.diff(t) <= 0)[0] - 2:][:8]
