@@ -32,7 +32,7 @@ from dbc.codec import frame_id
 from dbc.wire import TIME_FRAME
 from node.lifecycle import Node, log_security, open_node
 from node.realtime import Budget, RateKeeper, stats
-from node.transport import send_frame
+from node.transport import send_frames
 from rrlog import Target, recorder_for
 
 from .calibration import load_tuning
@@ -186,8 +186,7 @@ class EcuProcess(Node):
         start = time.perf_counter()
         frames = self.frames.command_frames(self.last_out, t)
         encoded = time.perf_counter()
-        for fid, data in frames:
-            self.tx_errors += not send_frame(self.bus, fid, data)
+        self.tx_errors += send_frames(self.bus, frames)
         self.budget.add("encode", encoded - start)
         self.budget.add("send", time.perf_counter() - encoded)
 

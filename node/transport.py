@@ -260,4 +260,17 @@ def send_frame(bus: can.BusABC, arbitration_id: int, data: bytes) -> bool:
         return False
 
 
+def send_frames(bus: can.BusABC, frames: list[tuple[int, bytes]]) -> int:
+    """Send what a node sends at one instant, classic 11-bit frames: in one datagram where the bus can
+    (udp_loopback), else frame by frame; how many the bus refused (never an exception), for the caller to count."""
+    batch = getattr(bus, "send_frames", None)
+    if batch is None:
+        return sum(not send_frame(bus, fid, data) for fid, data in frames)
+    try:
+        batch(frames)
+        return 0
+    except can.CanError:
+        return len(frames)
+
+
 SPEC_FORMS = spec_forms()       # every form registered above

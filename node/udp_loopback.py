@@ -20,7 +20,13 @@ Other buses, in this process or another, receive every frame.
 
 Frames travel as a compact struct (magic, ID, flags, DLC, data) rather than the
 stock bus's msgpack encoding, so no extra package is needed; datagrams
-without the magic byte are dropped.
+without the magic byte are dropped. A datagram carries one frame or several
+back to back (each one's length follows from its DLC), as CAN-over-UDP
+gateways pack them: ``send_frames`` sends what a node sends at one instant
+(a sensor sample, a cycle's commands) in one datagram, one system call and
+one wake-up of each receiver instead of one per frame; the receiver hands the
+frames on one by one, in order, with the datagram's timestamp. A datagram
+with any malformed frame is dropped whole.
 
 Registered as the python-can interface ``udp_loopback``::
 
@@ -35,6 +41,8 @@ import logging
 import platform
 import socket
 import struct
+from collections import deque
+from collections.abc import Iterable
 from typing import Any
 
 import can
@@ -70,6 +78,8 @@ _SO_RCVBUFFORCE = 33
 _SO_ATTACH_FILTER = 26
 # Bursts arrive at memory speed, not at CAN bit rate: room for ~2500 frames.
 _RCVBUF_BYTES = 1 << 20
+# Frames per datagram at most (send_frames): 32 classic frames are 480 bytes, well inside one loopback datagram.
+MAX_BATCH = 32
 
 
 def check_group(channel: Any) -> str:
@@ -91,17 +101,32 @@ def encode_frame(msg: Message) -> bytes:
     return _HEADER.pack(_MAGIC, msg.arbitration_id, flags, msg.dlc) + bytes(msg.data)
 
 
-def decode_frame(data: bytes, timestamp: float, channel: str) -> Message | None:
-    """Message from a datagram, or None if it is not one of ours."""
-    if len(data) < _HEADER.size or data[0] != _MAGIC:
-        return None
-    _, can_id, flags, dlc = _HEADER.unpack_from(data)
-    bits = {name: bool(flags >> i & 1) for i, name in enumerate(_FLAGS)}
-    try:
-        return Message(timestamp=timestamp, arbitration_id=can_id, data=data[_HEADER.size:],
-                       dlc=dlc, channel=channel, check=True, **bits)
-    except ValueError:
-        return None
+def encode_classic(frames: Iterable[tuple[int, bytes]]) -> bytes:
+    """One datagram of classic 11-bit data frames, (ID, data) each: no Message objects on the way (the nodes'
+    path); the same bytes as encode_frame's of each frame, joined."""
+    pack = _HEADER.pack
+    return b"".join(pack(_MAGIC, fid, 0, len(data)) + data for fid, data in frames)
+
+
+def decode_frames(data: bytes, timestamp: float, channel: str) -> list[Message] | None:
+    """The messages of a datagram, in order, or None if it is not one of ours or any frame in it is malformed
+    (a truncated frame, bytes left over, an invalid ID or DLC)."""
+    out, pos, end = [], 0, len(data)
+    while pos < end:
+        if end - pos < _HEADER.size or data[pos] != _MAGIC:
+            return None
+        _, can_id, flags, dlc = _HEADER.unpack_from(data, pos)
+        bits = {name: bool(flags >> i & 1) for i, name in enumerate(_FLAGS)}
+        start = pos + _HEADER.size
+        pos = start + (0 if bits["is_remote_frame"] else dlc)
+        if pos > end:
+            return None
+        try:
+            out.append(Message(timestamp=timestamp, arbitration_id=can_id, data=data[start:pos],
+                               dlc=dlc, channel=channel, check=True, **bits))
+        except ValueError:
+            return None
+    return out or None
 
 
 def pin_to_loopback(sock: socket.socket) -> None:
@@ -250,25 +275,44 @@ class UdpLoopbackBus(UdpMulticastBus):
         self._multicast = _LoopbackMulticast(group, int(port), receive_own_messages)
         self._can_protocol = CanProtocol.CAN_FD if fd else CanProtocol.CAN_20
         self.channel_info = f"udp_loopback {group}:{port}"
+        self._pending: deque[Message] = deque()     # the rest of the last datagram, handed on one by one
 
     def send(self, msg: Message, timeout: float | None = None) -> None:
         if msg.is_fd and self._can_protocol is not CanProtocol.CAN_FD:
             raise can.CanOperationError("cannot send FD frame: bus opened with fd=False")
         self._multicast.send(encode_frame(msg), timeout)
 
+    def send_frames(self, frames: list[tuple[int, bytes]], timeout: float | None = None) -> None:
+        """Classic 11-bit data frames, (ID, data) each, in one datagram (up to MAX_BATCH; more in as many as
+        needed): what a node sends at one instant. Raises ValueError for a frame no receiver would take (it
+        would drop the whole datagram), can.CanError as send() does (the datagrams before it are sent)."""
+        for fid, data in frames:
+            if not 0 <= fid < 0x800 or len(data) > 8:
+                raise ValueError(f"not a classic 11-bit data frame: ID {fid:#x}, {len(data)} bytes")
+        for i in range(0, len(frames), MAX_BATCH):
+            self._multicast.send(encode_classic(frames[i:i + MAX_BATCH]), timeout)
+
     def _recv_internal(self, timeout: float | None) -> tuple[Message | None, bool]:
-        result = self._multicast.recv(timeout)
-        if not result:
-            return None, False
-        data, sender, timestamp = result
-        msg = decode_frame(data, timestamp, self._multicast.group)
-        if msg is None:
-            log.warning("dropped a foreign datagram from %s on %s", sender, self.channel_info)
-        elif msg.is_fd and self._can_protocol is not CanProtocol.CAN_FD:
-            msg = None
-        else:
-            msg.is_rx = sender != self._multicast.own_address  # as SocketCAN marks echoes
-        return msg, False
+        if not self._pending:
+            result = self._multicast.recv(timeout)
+            if not result:
+                return None, False
+            data, sender, timestamp = result
+            msgs = decode_frames(data, timestamp, self._multicast.group)
+            if msgs is None:
+                log.warning("dropped a foreign datagram from %s on %s", sender, self.channel_info)
+                return None, False
+            fd = self._can_protocol is CanProtocol.CAN_FD
+            is_rx = sender != self._multicast.own_address  # as SocketCAN marks echoes
+            for msg in msgs:
+                # filtered here, so that a frame filtered out does not end a recv(0) with the datagram's
+                # other frames still to come
+                if (fd or not msg.is_fd) and self._matches_filters(msg):
+                    msg.is_rx = is_rx
+                    self._pending.append(msg)
+            if not self._pending:
+                return None, True
+        return self._pending.popleft(), True
 
     @property
     def sockets(self) -> tuple[socket.socket, socket.socket]:

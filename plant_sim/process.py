@@ -34,7 +34,7 @@ from dbc.wire import ECHOED_FRAME
 from node.lifecycle import Node, log_security, open_node
 from node.realtime import Budget, RateKeeper, stats
 from dbc.schedule import Schedule
-from node.transport import send_frame
+from node.transport import send_frames
 from rrlog import Target, recorder_for
 
 from .actuators import request_limits
@@ -126,8 +126,8 @@ class PlantProcess(Node):
         warm_up()
 
     # --- the wire --------------------------------------------------------------------------------------------
-    def send(self, fid: int, data: bytes) -> None:
-        self.tx_errors += not send_frame(self.bus, fid, data)
+    def send(self, frames: list[tuple[int, bytes]]) -> None:
+        self.tx_errors += send_frames(self.bus, frames)
 
     def send_sensors(self, t: float) -> None:
         b, start = self.budget, time.perf_counter()
@@ -135,10 +135,9 @@ class PlantProcess(Node):
         read = time.perf_counter()
         frames = self.frames.sensor_frames(reading, t, self.sensors.invalid(t))
         encoded = time.perf_counter()
-        for fid, data in frames:
-            if fid == self.dynamics_id:
-                self.latency.on_send(self.frames.dyn_counter, time.monotonic())
-            self.send(fid, data)
+        if any(fid == self.dynamics_id for fid, _ in frames):
+            self.latency.on_send(self.frames.dyn_counter, time.monotonic())
+        self.send(frames)                       # the sample leaves at once (one datagram on udp_loopback)
         b.add("read", read - start)
         b.add("encode", encoded - read)
         b.add("send", time.perf_counter() - encoded)
@@ -281,8 +280,7 @@ class PlantProcess(Node):
     # --- on the way out --------------------------------------------------------------------------------------
     def close(self, started: bool) -> None:
         if started:           # tells the ECU the run is over, before its sensor timeouts would
-            for fid, data in self.frames.end_frames(self.run_.t):
-                self.send(fid, data)
+            self.send(list(self.frames.end_frames(self.run_.t)))
         self.rx.close()
         self.bus.shutdown()
         self.log.health(self.run_.t, self.frames.parser.health, force=True)

@@ -129,18 +129,26 @@ def test_arrival_time_uses_kernel_stamps_when_they_are_on_the_epoch_clock():
     assert arrival_time(None, 10.5, offset) == 10.5
 
 
-def test_a_node_bus_drops_its_own_and_foreign_frames(udp_spec):
+@pytest.mark.parametrize("reader, together", [(RxQueue, False), (RxQueue, True), (DirectRx, True)])
+def test_a_node_bus_drops_its_own_and_foreign_frames(udp_spec, reader, together):
+    """Frame by frame or sent together in one datagram (send_frames), with a thread or read by the loop."""
     ecu_bus, _ = open_bus(udp_spec, node="ecu", can_filters=rx_filters("ECU"))
     tx, _ = open_bus(udp_spec, node="plant")
-    rx = RxQueue(ecu_bus)
+    rx = reader(ecu_bus)
     try:
         plant, ecu = Packer("PLANT"), Packer("ECU")
         frames = [plant.encode("ESC_Dynamics", {}), ecu.encode("ECU_BrakeCmd", {}), (0x7FF, bytes(8)),
                   plant.encode("PLANT_SimTime", {"SimTime": 1.0})]
-        for fid, data in frames:
-            tx.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False))
+        if together:
+            tx.send_frames(frames)
+            got = [rx.get(2.0)]
+            time.sleep(0.2)                 # the thread has read the datagram: all of it is there to drain
+            got += rx.drain()               # not cut short at the filtered frames between
+        else:
+            for fid, data in frames:
+                tx.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False))
+            got = [rx.get(2.0) for _ in range(2)]
         ecu_bus.send(can.Message(arbitration_id=0x0A2, data=bytes(8), is_extended_id=False))   # its own
-        got = [rx.get(2.0) for _ in range(2)]
         assert [m.arbitration_id for _, m in got] == [0x0A1, 0x0A3]
         assert rx.get(0.3) is None
         assert 0 <= time.monotonic() - got[0][0] < 2.0          # stamped on the monotonic clock

@@ -12,8 +12,9 @@ from collections import Counter
 import can
 import pytest
 
-from node.transport import SPEC_FORMS, SpecError, describe_auto, open_bus, vcan_ready
-from node.udp_loopback import DEFAULT_GROUP, DEFAULT_PORT, UdpLoopbackBus
+from node.transport import SPEC_FORMS, SpecError, describe_auto, open_bus, send_frames, vcan_ready
+from node.udp_loopback import (DEFAULT_GROUP, DEFAULT_PORT, MAX_BATCH, UdpLoopbackBus, encode_classic,
+                               encode_frame, pin_to_loopback)
 
 CLASSIC = [
     can.Message(arbitration_id=0x000, is_extended_id=False, data=b""),
@@ -93,6 +94,75 @@ def test_udp_burst_of_1000_frames_arrives_in_order(buses, udp_spec):
         tx.send(can.Message(arbitration_id=0x100, is_extended_id=False, data=seq.to_bytes(2, "big")))
     receiver.join(10.0)
     assert [int.from_bytes(m.data, "big") for m in got] == list(range(1000))
+
+
+SAMPLE = [(0x0A0, bytes(range(8))), (0x0A1, b"\x01\x02"), (0x0A2, b""), (0x0A3, bytes(8))]
+
+
+def test_udp_frames_sent_together_arrive_one_by_one_in_order_with_one_timestamp(buses, udp_spec):
+    tx, rx, own = buses(udp_spec), buses(udp_spec), buses(udp_spec, receive_own_messages=True)
+    tx.send_frames(SAMPLE)
+    got = [rx.recv(2.0) for _ in SAMPLE]
+    assert [(m.arbitration_id, bytes(m.data)) for m in got] == SAMPLE
+    assert all(m.is_rx and not m.is_extended_id and m.dlc == len(m.data) for m in got)
+    assert len({m.timestamp for m in got}) == 1                 # one datagram
+    assert rx.recv(0.2) is None
+    # one datagram: the same bytes as each frame's own datagram, joined
+    assert encode_classic(SAMPLE) == b"".join(
+        encode_frame(can.Message(arbitration_id=i, data=d, is_extended_id=False)) for i, d in SAMPLE)
+    assert all(own.recv(2.0).is_rx for _ in SAMPLE)                 # tx's, received
+    own.send_frames(SAMPLE[:2])
+    echoes = [own.recv(2.0) for _ in range(2)]
+    assert [m.arbitration_id for m in echoes] == [0x0A0, 0x0A1] and not any(m.is_rx for m in echoes)
+
+
+def test_udp_more_frames_than_one_datagram_holds_arrive_all(buses, udp_spec):
+    tx, rx = buses(udp_spec), buses(udp_spec)
+    frames = [(0x100, seq.to_bytes(2, "big")) for seq in range(2 * MAX_BATCH + 3)]
+    tx.send_frames(frames)
+    got = [rx.recv(2.0) for _ in frames]
+    assert [bytes(m.data) for m in got] == [d for _, d in frames]
+    assert len({m.timestamp for m in got}) == 3
+
+
+@pytest.mark.parametrize("frame", [(0x800, b""), (0x100, bytes(9)), (-1, b"")])
+def test_udp_send_frames_refuses_what_no_receiver_would_take(buses, udp_spec, frame):
+    tx, rx = buses(udp_spec), buses(udp_spec)
+    with pytest.raises(ValueError, match="classic 11-bit"):
+        tx.send_frames([(0x100, b"ok"), frame])
+    assert rx.recv(0.2) is None                                 # nothing of it sent
+
+
+def test_udp_a_datagram_with_a_malformed_frame_is_dropped_whole(buses, udp_spec, caplog):
+    group, port = group_port(udp_spec)
+    rx = buses(udp_spec)
+    good = encode_classic(SAMPLE[:2])
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as raw:
+        pin_to_loopback(raw)
+        for bad in (good + b"\xc4\x00",                              # a truncated header
+                    good + encode_classic([(0x0A3, bytes(8))])[:-1],  # a frame shorter than its DLC
+                    good + b"junk",                                   # bytes left over
+                    good + bytes([0xC4, 0, 0, 0x08, 0, 0, 9]) + bytes(9)):   # DLC 9 on a classic frame
+            raw.sendto(bad, (group, port))
+        raw.sendto(good, (group, port))
+    got = [rx.recv(2.0) for _ in range(2)]
+    assert [(m.arbitration_id, bytes(m.data)) for m in got] == SAMPLE[:2]   # only the well-formed datagram
+    assert rx.recv(0.2) is None
+    assert caplog.text.count("dropped a foreign datagram") == 4
+
+
+def test_send_frames_goes_frame_by_frame_where_the_bus_has_no_batch(buses):
+    tx, rx = buses("virtual:batch_fallback"), buses("virtual:batch_fallback")
+    assert not hasattr(tx, "send_frames")
+    assert send_frames(tx, SAMPLE) == 0
+    got = [rx.recv(2.0) for _ in SAMPLE]
+    assert [(m.arbitration_id, bytes(m.data)) for m in got] == SAMPLE
+
+
+def test_send_frames_counts_what_the_bus_refused(buses, udp_spec):
+    tx = buses(udp_spec)
+    tx._multicast._tx.close()                                   # the send socket gone: every send fails
+    assert send_frames(tx, SAMPLE) == len(SAMPLE)
 
 
 def test_udp_own_frames_come_back_only_when_asked(buses, udp_spec):
