@@ -89,8 +89,23 @@ class Latency:
 
 
 # the sensor step's time: the sensors read, their frames encoded and signed, sent; the commands fed (SecOC, E2E,
-# decode) and applied; the physics step; then its journal and recording, done in the step after it
-BUDGET_PARTS = ("read", "encode", "send", "feed", "physics", "journal", "log")
+# decode) and applied; the physics step; then its journal and recording, done in the step after it; and the
+# rehearsal of the read and the encoding in the step before it (Rehearsal)
+BUDGET_PARTS = ("read", "encode", "send", "feed", "physics", "journal", "log", "rehearse")
+
+
+class Rehearsal:
+    """The sensor step's read and encoding on scratch state, run in the idle step before it. A step that comes
+    every 10th finds its code and data evicted by the 1 ms steps between; the rehearsal brings them back into the
+    cache 1 ms before they count (the ECU waits for what follows). The same code on its own sensors and frames (the
+    same key): nothing of the run's state moves, and what it makes is thrown away."""
+
+    def __init__(self, run: Run, key: bytes | None, limits):
+        self.sensors = SensorCluster.for_run(run)
+        self.frames = PlantFrames(key, limits)
+
+    def __call__(self, x, u, dt: float, t: float) -> None:
+        self.frames.sensor_frames(self.sensors.read(x, u, dt, t), t)
 
 
 class PlantProcess(Node):
@@ -105,6 +120,7 @@ class PlantProcess(Node):
         self.echo_signal = {m.name: s.name for m in received("PLANT") for s in m.signals
                             if s.name.endswith("_SensorEcho")}
         self.dynamics_id = frame_id(ECHOED_FRAME)
+        self.rehearse = Rehearsal(run, cfg.key, request_limits(vehicle)) if cfg.clock == "realtime" else None
         self._warm()
         # the recorder's writer process starts before any real-time setup, so it does not inherit it
         self.log = PlantLog(recorder_for(cfg.target, "plant"), vehicle, scenario)
@@ -203,6 +219,10 @@ class PlantProcess(Node):
                 b.add("log", clock() - journaled)
                 b.close_cycle()
             held = None
+            if self.rehearse is not None and run.k % self.sensor_every == 0:    # the next step sends
+                start = clock()
+                self.rehearse(run.x, run.u, self.sensor_period, run.t)
+                b.add("rehearse", clock() - start)
         self._journal()
         if held is not None:
             self._log(*held)
