@@ -20,6 +20,7 @@ recording, see ecu.rows), the status file (health and timing) on the way out.
 """
 from __future__ import annotations
 
+import math
 import time
 from array import array
 from dataclasses import dataclass, field
@@ -46,12 +47,15 @@ from .wire import SENSORS
 
 WAIT_POLL_S = 0.1
 LOOPS = ("event", "phase")
-BUDGET_PARTS = ("feed", "step", "encode", "send", "book")   # a cycle's time: frames in (SecOC, E2E, decode), the
-# core, the commands encoded and signed, sent, then ecu.csv and the recording
+BUDGET_PARTS = ("feed", "step", "encode", "send", "book", "rehearse")   # a cycle's time: frames in (SecOC, E2E,
+# decode), the core, the commands encoded and signed, sent, then ecu.csv and the recording; and the event loop's
+# rehearsal before it (Rehearsal)
 # event loop: with no complete sample for one period and this margin, the cycle holds (or runs the fault path)
 EVENT_MARGIN_S = 0.005
 # ... and once a sample's first frame came, the rest (back to back) is polled for this long before the loop sleeps
 EVENT_SPIN_S = 0.0005
+# ... and rehearses its last cycle this long before the next sample is due (Rehearsal)
+REHEARSE_LEAD_S = 0.002
 # A cycle without a new sample waits this long for one (a plant running a little late) before it holds; the
 # wait also lets the reader thread take what is pending before a timeout is declared.
 SAMPLE_WAIT_S = 0.003
@@ -105,6 +109,38 @@ class Sample:
         return False
 
 
+class Rehearsal:
+    """The event loop's last cycle once more, shortly before the next sample is due, on a core and frames of its
+    own (the same mode, vehicle model, tuning and key) fed the same frames at the same times, one cycle behind. The
+    loop sleeps about 8 ms between samples and finds the cycle's code and data evicted from the cache; rehearsed,
+    they are back when the sample comes. What it makes is thrown away: nothing of the ECU's own state moves. A
+    cycle it had no time to rehearse is fed with the next (its frames keep its counters and freshness in step)."""
+
+    def __init__(self, mode: str, vm, tuning, key: bytes | None):
+        self.core = EcuCore(mode, vm, tuning)
+        self.frames = EcuFrames(mode, key)
+        self.sample = Sample()
+        self.taking: list = []           # (message, t) of the cycle being received
+        self.due: list = []              # those of the cycles to rehearse
+
+    def take(self, msg: can.Message, t: float) -> None:
+        self.taking.append((msg, t))
+
+    def cycle_done(self) -> None:
+        self.due += self.taking
+        self.taking = []
+
+    def __call__(self) -> list[tuple[int, bytes]]:
+        """The due cycles fed, their last sample stepped: the command frames it made (the loop throws them away)."""
+        frames, last = self.frames, None
+        for msg, t in self.due:
+            for name in frames.auth.feed_message(msg, t):
+                if self.sample.complete(name, frames.parser.is_valid(TIME_FRAME, t)):
+                    last = t
+        self.due = []
+        return [] if last is None else frames.command_frames(self.core.step(frames.inputs(last)), last)
+
+
 class EventTiming:
     """The event loop's timing, in RateKeeper.summary()'s terms: lateness is the wake-up after the sample's last
     frame arrived, compute from that arrival to the commands sent; an overrun a compute beyond the period;
@@ -131,7 +167,8 @@ class EcuProcess(Node):
         super().__init__(cfg)
         tuning = load_tuning(cfg.tuning, cfg.sets)
         self.period = tuning.period_s
-        self.core = EcuCore(cfg.mode, load_vehicle_model(cfg.vehicle_model), tuning)
+        vm = load_vehicle_model(cfg.vehicle_model)
+        self.core = EcuCore(cfg.mode, vm, tuning)
         self.frames = EcuFrames(cfg.mode, cfg.key)
         self.time_id = frame_id(TIME_FRAME)
         # the recorder's writer process starts before any real-time setup, so it does not inherit it
@@ -141,6 +178,7 @@ class EcuProcess(Node):
         if cfg.loop not in LOOPS:
             raise ValueError(f"loop must be one of {LOOPS}, got {cfg.loop!r}")
         self.event_driven = cfg.clock == "realtime" and cfg.loop == "event"
+        self.rehearsal = Rehearsal(cfg.mode, vm, tuning, cfg.key) if self.event_driven else None
         self.rt_setup = self.bus = self.description = self.rx = None
         if not cfg.standby:
             self.open_bus()
@@ -225,14 +263,23 @@ class EcuProcess(Node):
         fallback = self.period + EVENT_MARGIN_S
         time.sleep(max(t0 - time.monotonic(), 0.0))    # the run starts at t0 (the plant's first frames then)
         deadline = max(t0, time.monotonic()) + fallback     # a restarted ECU's first wait is from its own start
+        rehearsal, rehearse_at = self.rehearsal, math.inf
         while not self._ended():
             # the rest of a sample begun is due at once (sent back to back): polled for, not slept for
-            item = self.rx.get(deadline - time.monotonic(), EVENT_SPIN_S if self.sample.fresh else 0.0)
+            item = self.rx.get(min(deadline, rehearse_at) - time.monotonic(),
+                               EVENT_SPIN_S if self.sample.fresh else 0.0)
             woke = time.monotonic()
+            if item is None and rehearse_at < deadline:     # woken for the rehearsal, not by the deadline
+                rehearse_at = math.inf
+                rehearsal()
+                self.budget.add("rehearse", time.monotonic() - woke)
+                continue
             if item is not None:
                 arrival, msg = item
                 t = arrival - t0
                 before = self.steps
+                if rehearsal is not None:
+                    rehearsal.take(msg, t)
                 for name in self.feed(msg, t):
                     if name == TIME_FRAME and not self.frames.parser.values(TIME_FRAME)["SimRunning"]:
                         self.exit = "plant finished"
@@ -252,6 +299,9 @@ class EcuProcess(Node):
                     self.book()
                     self.log.loop_timing(t, woke - arrival, timing.compute[-1])
                     deadline = time.monotonic() + fallback
+                    if rehearsal is not None:
+                        rehearsal.cycle_done()
+                        rehearse_at = arrival + self.period - REHEARSE_LEAD_S
                     if self.cfg.duration_s is not None and t >= self.cfg.duration_s:
                         self.exit = "duration reached"
                         return
