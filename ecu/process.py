@@ -256,8 +256,9 @@ class EcuProcess(Node):
 
     def run_event(self) -> None:
         """Step as soon as a sample is complete (its last frame, PLANT_SimTime or with SecOC its authenticator,
-        arrived), send at once, then book. Without one for a period and EVENT_MARGIN_S, the cycle holds the last
-        commands, or runs the fault path once the sensor frames have timed out, and so on every period."""
+        arrived), send at once, then book, and REHEARSE_LEAD_S before the next sample is due rehearse the cycle
+        (Rehearsal). Without one for a period and EVENT_MARGIN_S, the cycle holds the last commands, or runs the
+        fault path once the sensor frames have timed out, and so on every period."""
         t0 = self.t0
         timing = self.event_timing = EventTiming(self.period)
         fallback = self.period + EVENT_MARGIN_S
