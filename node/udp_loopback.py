@@ -116,8 +116,17 @@ def decode_frames(data: bytes, timestamp: float, channel: str) -> list[Message] 
         if end - pos < _HEADER.size or data[pos] != _MAGIC:
             return None
         _, can_id, flags, dlc = _HEADER.unpack_from(data, pos)
-        bits = {name: bool(flags >> i & 1) for i, name in enumerate(_FLAGS)}
         start = pos + _HEADER.size
+        if not flags:
+            # a classic 11-bit data frame, the nodes' own: what Message's check would test, tested here, so a
+            # sample's frames take the shortest path in (it runs cold, once per cycle)
+            pos = start + dlc
+            if pos > end or can_id >= 0x800 or dlc > 8:
+                return None
+            out.append(Message(timestamp=timestamp, arbitration_id=can_id, data=data[start:pos], dlc=dlc,
+                               channel=channel, is_extended_id=False, check=False))
+            continue
+        bits = {name: bool(flags >> i & 1) for i, name in enumerate(_FLAGS)}
         pos = start + (0 if bits["is_remote_frame"] else dlc)
         if pos > end:
             return None

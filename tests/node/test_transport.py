@@ -104,6 +104,8 @@ def test_udp_frames_sent_together_arrive_one_by_one_in_order_with_one_timestamp(
     tx.send_frames(SAMPLE)
     got = [rx.recv(2.0) for _ in SAMPLE]
     assert [(m.arbitration_id, bytes(m.data)) for m in got] == SAMPLE
+    assert all(same_frame(m, can.Message(arbitration_id=i, data=d, is_extended_id=False))
+               for m, (i, d) in zip(got, SAMPLE))
     assert all(m.is_rx and not m.is_extended_id and m.dlc == len(m.data) for m in got)
     assert len({m.timestamp for m in got}) == 1                 # one datagram
     assert rx.recv(0.2) is None
@@ -142,13 +144,14 @@ def test_udp_a_datagram_with_a_malformed_frame_is_dropped_whole(buses, udp_spec,
         for bad in (good + b"\xc4\x00",                              # a truncated header
                     good + encode_classic([(0x0A3, bytes(8))])[:-1],  # a frame shorter than its DLC
                     good + b"junk",                                   # bytes left over
-                    good + bytes([0xC4, 0, 0, 0x08, 0, 0, 9]) + bytes(9)):   # DLC 9 on a classic frame
+                    good + bytes([0xC4, 0, 0, 0x08, 0, 0, 9]) + bytes(9),    # DLC 9 on a classic frame
+                    good + bytes([0xC4, 0, 0, 0x08, 0, 0, 1, 0])):           # an 11-bit frame's ID past 0x7FF
             raw.sendto(bad, (group, port))
         raw.sendto(good, (group, port))
     got = [rx.recv(2.0) for _ in range(2)]
     assert [(m.arbitration_id, bytes(m.data)) for m in got] == SAMPLE[:2]   # only the well-formed datagram
     assert rx.recv(0.2) is None
-    assert caplog.text.count("dropped a foreign datagram") == 4
+    assert caplog.text.count("dropped a foreign datagram") == 5
 
 
 def test_send_frames_goes_frame_by_frame_where_the_bus_has_no_batch(buses):
