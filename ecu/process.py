@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import time
 from array import array
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -114,21 +115,25 @@ class Rehearsal:
     own (the same mode, vehicle model, tuning and key) fed the same frames at the same times, one cycle behind. The
     loop sleeps about 8 ms between samples and finds the cycle's code and data evicted from the cache; rehearsed,
     they are back when the sample comes. What it makes is thrown away: nothing of the ECU's own state moves. A
-    cycle it had no time to rehearse is fed with the next (its frames keep its counters and freshness in step)."""
+    cycle it had no time to rehearse is fed with the next (its frames keep its counters and freshness in step); it
+    keeps the last MAX_FRAMES frames at most (a sample that never completes, a burst: older ones are let go, and
+    its checks resynchronise as the ECU's do after lost frames)."""
+
+    MAX_FRAMES = 64
 
     def __init__(self, mode: str, vm, tuning, key: bytes | None):
         self.core = EcuCore(mode, vm, tuning)
         self.frames = EcuFrames(mode, key)
         self.sample = Sample()
-        self.taking: list = []           # (message, t) of the cycle being received
-        self.due: list = []              # those of the cycles to rehearse
+        self.taking: deque = deque(maxlen=self.MAX_FRAMES)     # (message, t) of the cycle being received
+        self.due: deque = deque(maxlen=self.MAX_FRAMES)        # those of the cycles to rehearse
 
     def take(self, msg: can.Message, t: float) -> None:
         self.taking.append((msg, t))
 
     def cycle_done(self) -> None:
-        self.due += self.taking
-        self.taking = []
+        self.due.extend(self.taking)
+        self.taking.clear()
 
     def __call__(self) -> list[tuple[int, bytes]]:
         """The due cycles fed, their last sample stepped: the command frames it made (the loop throws them away)."""
@@ -137,7 +142,7 @@ class Rehearsal:
             for name in frames.auth.feed_message(msg, t):
                 if self.sample.complete(name, frames.parser.is_valid(TIME_FRAME, t)):
                     last = t
-        self.due = []
+        self.due.clear()
         return [] if last is None else frames.command_frames(self.core.step(frames.inputs(last)), last)
 
 

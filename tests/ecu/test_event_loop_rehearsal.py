@@ -55,3 +55,17 @@ def test_the_rehearsal_makes_what_the_ecu_sent_one_cycle_before():
     exact = [(i, frames) for i, frames in rehearsed if i < 9]
     assert len(exact) == 9 and all(frames == sent[i] for i, frames in exact)
     assert all([fid for fid, _ in frames] == [fid for fid, _ in sent[i]] for i, frames in rehearsed)
+
+
+def test_the_rehearsal_keeps_a_bounded_number_of_frames():
+    """A sample that never completes (a sensor frame gone) must not make it hold every frame since."""
+    vehicle = load_vehicle("sedan")
+    rehearsal = Rehearsal(MODE, vehicle_model(vehicle), load_tuning("default", {}), KEY)
+    frame = can.Message(arbitration_id=0x0A0, data=bytes(8), is_extended_id=False)
+    for k in range(1000):
+        rehearsal.take(frame, 0.01 * k)
+        if k % 7 == 0:
+            rehearsal.cycle_done()
+    assert len(rehearsal.taking) <= Rehearsal.MAX_FRAMES and len(rehearsal.due) <= Rehearsal.MAX_FRAMES
+    assert rehearsal() == []                # nothing it was fed made a sample: nothing stepped
+    assert not rehearsal.due
