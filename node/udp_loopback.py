@@ -101,6 +101,11 @@ def encode_frame(msg: Message) -> bytes:
     return _HEADER.pack(_MAGIC, msg.arbitration_id, flags, msg.dlc) + bytes(msg.data)
 
 
+def is_classic(can_id: int, length: int) -> bool:
+    """A classic 11-bit data frame's ID and length: what send_frames sends and decode_frames' short path takes."""
+    return 0 <= can_id < 0x800 and length <= 8
+
+
 def encode_classic(frames: Iterable[tuple[int, bytes]]) -> bytes:
     """One datagram of classic 11-bit data frames, (ID, data) each: no Message objects on the way (the nodes'
     path); the same bytes as encode_frame's of each frame, joined."""
@@ -121,7 +126,7 @@ def decode_frames(data: bytes, timestamp: float, channel: str) -> list[Message] 
             # a classic 11-bit data frame, the nodes' own: what Message's check would test, tested here, so a
             # sample's frames take the shortest path in (it runs cold, once per cycle)
             pos = start + dlc
-            if pos > end or can_id >= 0x800 or dlc > 8:
+            if pos > end or not is_classic(can_id, dlc):
                 return None
             out.append(Message(timestamp=timestamp, arbitration_id=can_id, data=data[start:pos], dlc=dlc,
                                channel=channel, is_extended_id=False, check=False))
@@ -296,7 +301,7 @@ class UdpLoopbackBus(UdpMulticastBus):
         needed): what a node sends at one instant. Raises ValueError for a frame no receiver would take (it
         would drop the whole datagram), can.CanError as send() does (the datagrams before it are sent)."""
         for fid, data in frames:
-            if not 0 <= fid < 0x800 or len(data) > 8:
+            if not is_classic(fid, len(data)):
                 raise ValueError(f"not a classic 11-bit data frame: ID {fid:#x}, {len(data)} bytes")
         for i in range(0, len(frames), MAX_BATCH):
             self._multicast.send(encode_classic(frames[i:i + MAX_BATCH]), timeout)

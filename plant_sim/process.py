@@ -120,7 +120,7 @@ class PlantProcess(Node):
         self.echo_signal = {m.name: s.name for m in received("PLANT") for s in m.signals
                             if s.name.endswith("_SensorEcho")}
         self.dynamics_id = frame_id(ECHOED_FRAME)
-        self.rehearse = Rehearsal(run, cfg.key, request_limits(vehicle)) if cfg.clock == "realtime" else None
+        self.rehearsal = Rehearsal(run, cfg.key, request_limits(vehicle)) if cfg.clock == "realtime" else None
         self._warm()
         # the recorder's writer process starts before any real-time setup, so it does not inherit it
         self.log = PlantLog(recorder_for(cfg.target, "plant"), vehicle, scenario)
@@ -219,9 +219,9 @@ class PlantProcess(Node):
                 b.add("log", clock() - journaled)
                 b.close_cycle()
             held = None
-            if self.rehearse is not None and run.k % self.sensor_every == 0:    # the next step sends
+            if self.rehearsal is not None and run.k % self.sensor_every == 0:    # the next step sends
                 start = clock()
-                self.rehearse(run.x, run.u, self.sensor_period, run.t)
+                self.rehearsal(run.x, run.u, self.sensor_period, run.t)
                 b.add("rehearse", clock() - start)
         self._journal()
         if held is not None:
@@ -300,7 +300,7 @@ class PlantProcess(Node):
     # --- on the way out --------------------------------------------------------------------------------------
     def close(self, started: bool) -> None:
         if started:           # tells the ECU the run is over, before its sensor timeouts would
-            self.send(list(self.frames.end_frames(self.run_.t)))
+            self.send(self.frames.end_frames(self.run_.t))
         self.rx.close()
         self.bus.shutdown()
         self.log.health(self.run_.t, self.frames.parser.health, force=True)
