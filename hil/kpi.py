@@ -26,6 +26,7 @@ from .filters import fmvss126_filter
 
 BRAKE_ON_PA = bar_to_pa(1.0)             # braking starts when the pedal first exceeds this
 STANDSTILL_MPS = 0.5                     # and ends when the car's speed falls below this
+LOCKED_SPEED_SHARE = 0.1                 # a wheel turning at less than this share of the car's speed is locked
 BRAKING_MAX_HEADING_DEG = 10.0           # the targets of a stop: heading change, lateral deviation from the lane,
 BRAKING_MAX_LATERAL_M = 1.0              # stopping distance as a multiple of the ideal one
 BRAKING_MAX_DISTANCE_RATIO = 1.3
@@ -224,7 +225,10 @@ def braking(c: dict, veh: Vehicle | None = None) -> dict:
     has no stopping distance (None and the reason); it fails if it already missed a target, else its verdict is
     None (not evaluated). With `veh`: the locked-wheel stopping distance for comparison, v0^2 / (2 mu_s g) with
     mu_s the tyres' sliding friction at their static loads (TMeasy F^S over F_z, scaled by mu over the tyre's
-    reference friction)."""
+    reference friction). With the wheel speeds in `c`: `locked_share`, the share of the stop's samples at which all
+    four wheels were locked (each turning at less than LOCKED_SPEED_SHARE of the car's speed): 1 for a stop on locked
+    wheels, the reference the locked-wheel formula only approximates (it leaves out the pedal's build-up and the
+    load transfer)."""
     t, v = c["time_s"], c["speed_mps"]
     on = np.flatnonzero(c["pedal_pressure_pa"] > BRAKE_ON_PA)
     if not on.size:
@@ -254,6 +258,9 @@ def braking(c: dict, veh: Vehicle | None = None) -> dict:
            "distance_travelled_m": travelled, "mean_friction": mu, "ideal_stopping_distance_m": ideal,
            "stopping_distance_ratio": ratio if stopped else None, "heading_change_deg": heading,
            "lateral_deviation_m": lateral, "pass": verdict}
+    if all(f"wheel_speed_{w}_mps" in c for w in WHEELS):
+        locked = np.all([c[f"wheel_speed_{w}_mps"][seg] < LOCKED_SPEED_SHARE * v[seg] for w in WHEELS], axis=0)
+        out["locked_share"] = float(np.mean(locked))
     if veh is not None:
         out["locked_wheel_stopping_distance_m"] = v0 ** 2 / (2 * sliding_friction(veh, mu) * G)
     return out

@@ -17,6 +17,7 @@ from node.args import Formatter
 from .campaign.run import CampaignConfig, run_campaign
 from .fmt import num
 from .fmvss126 import procedure
+from .kpi import BRAKING_MAX_HEADING_DEG, BRAKING_MAX_LATERAL_M
 from .kpi_table import markdown as compare_table
 from .runner import resolve
 from .search import scan
@@ -44,29 +45,49 @@ BRAKING = (("split_mu_braking", "Split-mu braking from 100 km/h (friction 0.2 le
            ("straight_braking", "Straight braking from 100 km/h on friction 1.0"))
 
 
+LOCKED_REFERENCE_SHARE = 0.9       # `none`'s stop is the locked-wheel stop if all four wheels were locked this long
+
+
 def braking_tables(out: Path) -> list[str]:
     """Each stop's figures per mode (hil.kpi.braking): the targets are at most 10 deg of heading change, 1 m of
-    lateral deviation and 1.3 x the ideal stopping distance for the mean friction."""
+    lateral deviation and 1.3 x the ideal stopping distance for the mean friction. On a straight stop, `none`
+    (no ABS) locks its wheels: its stop, with the same pedal on the same car, is the locked-wheel stop each mode's
+    is compared with; the static-load formula beside it leaves out the pedal's build-up and the load transfer."""
     from .compare import compare
     parts = []
     for scenario, title in BRAKING:
-        lines = [f"#### {title}", "", "| vehicle | mode | stopping distance (m) | ratio to ideal | locked wheels (m) |"
-                 " heading change (deg) | lateral deviation (m) | verdict |", "|---|---|---|---|---|---|---|---|"]
+        lines = [f"#### {title}", "", "| vehicle | mode | stopping distance (m) | ratio to ideal | wheels locked (%) |"
+                 " locked-wheel stop (m) | vs locked | static-load formula (m) | heading change (deg) |"
+                 " lateral deviation (m) | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for vehicle in VEHICLES:
             reports = compare([resolve(scenario, vehicle, m) for m in MODES], out / f"{scenario}_{vehicle}",
                               None, log=None)
+            locked = locked_stop(reports)
             for r in reports:
-                lines.append(braking_row(vehicle, r))
+                lines.append(braking_row(vehicle, r, locked))
         parts.append("\n".join(lines) + "\n")
     return parts
 
 
-def braking_row(vehicle: str, r: dict) -> str:
+def locked_stop(reports: list[dict]) -> float | None:
+    """`none`'s stopping distance if it stopped straight on locked wheels, else None (no locked reference)."""
+    b = next(r["braking"] for r in reports if r["mode"] == "none")
+    straight = b["heading_change_deg"] <= BRAKING_MAX_HEADING_DEG and b["lateral_deviation_m"] <= BRAKING_MAX_LATERAL_M
+    if b["stopping_distance_m"] is None or not straight or b.get("locked_share", 0.0) < LOCKED_REFERENCE_SHARE:
+        return None
+    return b["stopping_distance_m"]
+
+
+def braking_row(vehicle: str, r: dict, locked: float | None = None) -> str:
     """One stop's row of the braking table; the numbers through hil.fmt.num (no -0.00)."""
     b = r["braking"]
     dist = "not stopped" if b["stopping_distance_m"] is None else num(b["stopping_distance_m"], "{:.1f}")
     verdict = {True: "pass", False: "FAIL", None: "not evaluated"}[b["pass"]]
+    share = b.get("locked_share")
+    versus = "" if locked is None or b["stopping_distance_m"] is None else \
+        num((b["stopping_distance_m"] / locked - 1) * 100, "{:+.1f} %")
     cells = (vehicle, r["mode"], dist, num(b["stopping_distance_ratio"], none=""),
+             "" if share is None else f"{share * 100:.0f}", num(locked, "{:.1f}", none=""), versus,
              num(b.get("locked_wheel_stopping_distance_m"), "{:.1f}", none=""), num(b["heading_change_deg"], "{:.1f}"),
              num(b["lateral_deviation_m"]), verdict)
     return "| " + " | ".join(cells) + " |"

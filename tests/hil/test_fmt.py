@@ -25,4 +25,8 @@ def test_the_tables_ratios_print_unsigned_zeros():
     assert ratio_cell((-0.0001, "case-3")) == "0.00 (case-3)" and ratio_cell(None) == "-"
     stop = {"stopping_distance_m": 40.04, "stopping_distance_ratio": -0.0001, "locked_wheel_stopping_distance_m": None,
             "heading_change_deg": -0.01, "lateral_deviation_m": -0.001, "pass": True}
-    assert braking_row("sedan", {"mode": "esp", "braking": stop}) == "| sedan | esp | 40.0 | 0.00 |  | 0.0 | 0.00 | pass |"
+    assert braking_row("sedan", {"mode": "esp", "braking": stop}) == \
+        "| sedan | esp | 40.0 | 0.00 |  |  |  |  | 0.0 | 0.00 | pass |"
+    stop["locked_share"] = 0.004
+    assert braking_row("sedan", {"mode": "esp", "braking": stop}, 40.04) == \
+        "| sedan | esp | 40.0 | 0.00 | 0 | 40.0 | +0.0 % |  | 0.0 | 0.00 | pass |"

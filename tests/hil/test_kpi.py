@@ -549,6 +549,31 @@ def test_a_car_that_does_not_stop_has_no_stopping_distance_and_the_reason():
     assert braking(turned)["pass"] is False
 
 
+def test_the_locked_share_counts_the_samples_with_all_four_wheels_locked():
+    """A wheel is locked while it turns at less than a tenth of the car's speed; the share is over the stop."""
+    c = stop()
+    assert "locked_share" not in braking(c)                          # no wheel speeds: no share
+    k0, k = int(np.argmax(c["pedal_pressure_pa"] > 1e5)), first_below(c, 0.5)
+    n = k + 1 - k0
+    for w in WHEELS:
+        c[f"wheel_speed_{w}_mps"] = np.zeros_like(c["time_s"])
+    assert braking(c)["locked_share"] == 1.0
+    c["wheel_speed_rr_mps"] = c["speed_mps"] * 0.5                   # one wheel rolling: not a locked stop
+    assert braking(c)["locked_share"] == 0.0
+    c["wheel_speed_rr_mps"][k0:k0 + n // 4] = 0.09 * c["speed_mps"][k0:k0 + n // 4]
+    assert braking(c)["locked_share"] == pytest.approx((n // 4) / n)
+
+
+def test_the_locked_wheel_reference_is_nones_stop_only_if_it_was_straight_on_locked_wheels():
+    from hil.tables import locked_stop
+    locked = {"stopping_distance_m": 42.1, "heading_change_deg": 0.0, "lateral_deviation_m": 0.0, "locked_share": 0.93}
+    reports = [{"mode": "esp", "braking": dict(locked, locked_share=0.0)}, {"mode": "none", "braking": locked}]
+    assert locked_stop(reports) == 42.1
+    for change in ({"locked_share": 0.5}, {"heading_change_deg": 600.0}, {"lateral_deviation_m": 1.5},
+                   {"stopping_distance_m": None}):
+        assert locked_stop([{"mode": "none", "braking": dict(locked, **change)}]) is None
+
+
 def test_a_run_without_braking_has_no_braking_metrics():
     c = stop()
     c["pedal_pressure_pa"] = np.full_like(c["time_s"], 0.9e5)
