@@ -105,15 +105,23 @@ def read_csv_bools(path: Path) -> dict:
 NUMBA_SEED = Path.home() / ".cache" / "chassis-hil" / "vcan-vm-generic"
 GENERIC_CPU = {"NUMBA_CPU_NAME": "generic"}
 WARM_UP = ("from hil.runner import resolve, run_one; "
-           "run_one(resolve('fmvss126_swd', 'sedan', 'integrated', sets={'duration_s': 2.0}))")
+           "run_one(resolve('fmvss126_swd', 'sedan', 'integrated', sets={'duration_s': 2.0})); "
+           "from common.jit import cache_dir; print(cache_dir())")
 
 
 def seed_numba_cache() -> Path:
-    """Compile (or load) the plant's kernels for a generic CPU into NUMBA_SEED, on this host."""
+    """Compile (or load) the plant's kernels for a generic CPU into NUMBA_SEED, on this host, and drop the caches
+    of other sources from it: vm_env() copies the whole seed through the VM's slow file system (the caches of a
+    few dozen earlier commits took it 100 s)."""
+    import shutil
     env = {**os.environ, **GENERIC_CPU, "PLANT_SIM_CACHE_DIR": str(NUMBA_SEED)}
     env.pop("NUMBA_CACHE_DIR", None)
-    subprocess.run([sys.executable, "-c", WARM_UP], cwd=ROOT, env=env, check=True, timeout=600,
-                   capture_output=True)
+    done = subprocess.run([sys.executable, "-c", WARM_UP], cwd=ROOT, env=env, check=True, timeout=600,
+                          capture_output=True, text=True)
+    current = Path(done.stdout.splitlines()[-1])
+    for old in NUMBA_SEED.glob("numba-*"):
+        if old.name != current.name:
+            shutil.rmtree(old, ignore_errors=True)
     return NUMBA_SEED
 
 

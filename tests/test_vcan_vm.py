@@ -26,8 +26,17 @@ TIMEOUT_S = 3000            # a hang guard only: on a loaded host the emulated V
 # compiled here for a generic CPU (tests/hil_support.py), so the VM loads them instead of compiling for minutes.
 PASS_ENV = "NUMBA_CACHE_DIR NUMBA_CPU_NAME NUMBA_CPU_FEATURES HIL_NUMBA_SEED HIL_TIMEOUT_SCALE"
 VM_SLOWDOWN = 10            # the emulated VM runs about this much slower: its start-up waits scale with it
-COMMAND = [sys.executable, "-m", "pytest", "-q", "-m", "vcan", "-p", "no:xdist",
-           "-p", "no:cacheprovider", str(Path(__file__).parent.relative_to(ROOT))]
+PYTEST = [sys.executable, "-m", "pytest", "-q", "-m", "vcan", "-p", "no:xdist", "-p", "no:cacheprovider"]
+
+
+def vcan_tests() -> list[str]:
+    """The node ids of every vcan test, collected on this host: collecting the whole suite in the VM (importing every
+    test module through its slow file system) took it about two minutes, for six tests in two files."""
+    tests = str(Path(__file__).parent.relative_to(ROOT))
+    done = subprocess.run([*PYTEST, "--collect-only", tests], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    ids = [line for line in done.stdout.splitlines() if "::" in line and not line.startswith(" ")]
+    assert done.returncode == 0 and ids, f"collecting the vcan tests failed:\n{done.stdout[-3000:]}{done.stderr[-3000:]}"
+    return ids
 
 
 def run_in_vm(command: list[str]) -> tuple[int, str]:
@@ -59,9 +68,10 @@ def test_vcan_tests_pass_in_vm():
         pytest.skip("this host has vcan0: the vcan tests run directly")
     if os.environ.get("HIL_SKIP_VCAN_VM") == "1":
         pytest.skip(f"HIL_SKIP_VCAN_VM=1: vcan tests not run (host: {why})")
-    status, output = run_in_vm(COMMAND)
+    ids = vcan_tests()
+    status, output = run_in_vm([*PYTEST, *ids])
     tally = counts(output)
     report = f"vcan tests in the VM (exit {status}, {tally}):\n{output[-6000:]}"
     assert status == 0, report
-    assert tally.get("passed", 0) > 0, report
+    assert tally.get("passed", 0) == len(ids), report
     assert set(tally) == {"passed"}, report  # a skip inside the VM means vcan0 was missed

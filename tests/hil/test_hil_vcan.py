@@ -18,7 +18,9 @@ from hil_support import assert_health, hil_run, inproc_subprocess, load, truth, 
 
 pytestmark = pytest.mark.vcan
 BUS = "socketcan:vcan0"
-SLOW = ("--no-baselines", "--hang-timeout", "60", "--start-timeout", "900")   # Python is ~10x slower in the VM
+# Python is ~10x slower in the VM; the recording (its writers' start-up: 80 s of a 250 s run there) is no SocketCAN
+# matter and is tested on udp_loopback
+SLOW = ("--no-baselines", "--hang-timeout", "60", "--start-timeout", "900", "--no-log")
 
 
 @pytest.fixture(scope="module")
