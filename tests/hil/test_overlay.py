@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import csv
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -59,9 +60,10 @@ def test_each_mode_has_its_own_colour_that_reads_in_both_themes():
     assert all(P.reads_in_both_themes(c) for c in colours)
 
 
-def test_view_of_a_compare_directory_opens_the_overlay_first(compared):
+def test_view_of_a_compare_directory_opens_the_overlay_first(compared, tmp_path):
+    env = {**os.environ, "TMPDIR": str(tmp_path)}          # where the printed command's overlays stay
     line = subprocess.run([sys.executable, "-m", "hil", "view", str(compared), "--dry-run"], capture_output=True,
-                          text=True, check=True).stdout.split()
+                          text=True, check=True, env=env).stdout.split()
     files = [Path(x) for x in line if x.endswith((".rrd", ".rbl"))]
     assert files[0].name == f"overlay_{compared.name}.rrd" and files[0].exists()
     assert all(compared / m / "plant.rrd" in files for m in MODES)     # and each mode's own recording

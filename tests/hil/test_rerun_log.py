@@ -4,6 +4,7 @@ tests/rrlog.)"""
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -109,15 +110,53 @@ def test_loop_api_through_writer_processes(tmp_path):
 def test_view_command_line(inproc_run, tmp_path):
     out, _ = inproc_run
     run = [sys.executable, "-m", "hil", "view"]
-    line = subprocess.run([*run, str(out), "--dry-run"], capture_output=True, text=True, check=True).stdout
+    env = {**os.environ, "TMPDIR": str(tmp_path)}       # where the printed command's blueprint stays
+    done = subprocess.run([*run, str(out), "--dry-run"], capture_output=True, text=True, check=True, env=env)
+    line = done.stdout
+    (kept,) = tmp_path.glob("chassis-hil-view-*")
+    assert f"{kept / 'blueprint.rbl'}" in line and str(kept) in done.stderr
     assert "--bind 127.0.0.1" in line and "--web-viewer" not in line
     assert all(str(out / f"{p}.rrd") in line for p in ("plant", "ecu", "hil"))
-    web = subprocess.run([*run, str(out), "--web", "--dry-run"], capture_output=True, text=True, check=True).stdout
+    web = subprocess.run([*run, str(out), "--web", "--dry-run"], capture_output=True, text=True, check=True,
+                         env=env).stdout
     assert "--web-viewer" in web and "--bind 127.0.0.1" in web
-    listen = subprocess.run([*run, "--dry-run"], capture_output=True, text=True, check=True).stdout
+    listen = subprocess.run([*run, "--dry-run"], capture_output=True, text=True, check=True, env=env).stdout
     assert "--port 9876" in listen and "--bind 127.0.0.1" in listen
+    assert len(list(tmp_path.glob("chassis-hil-view-*"))) == 2        # the listener's command makes no file
     bad = subprocess.run([*run, "--live", "0.0.0.0:9876", "--dry-run"], capture_output=True, text=True)
     assert bad.returncode == 2
+
+
+# `hil view DIR` with the viewer replaced by a stand-in that shows what it was given and waits (or not)
+FAKE_VIEWER = """
+import sys, time
+from pathlib import Path
+import hil.view
+def viewer(cmd, env=None):
+    assert Path(cmd[-1]).is_file(), cmd[-1]
+    print("viewing", cmd[-1], flush=True)
+    time.sleep(float(sys.argv[2]))
+    return 0
+hil.view.subprocess.call = viewer
+sys.exit(hil.view.view(sys.argv[1], False, None, False))
+"""
+
+
+@pytest.mark.parametrize("how", ["exit", "sigterm"])
+def test_the_viewers_generated_files_go_with_it(inproc_run, tmp_path, how):
+    """The fitted blueprint lives in a temporary directory while the viewer runs, and is gone after it exits or
+    after `hil view` is stopped by SIGTERM (as a served web viewer is)."""
+    out, _ = inproc_run
+    env = {**os.environ, "TMPDIR": str(tmp_path)}
+    proc = subprocess.Popen([sys.executable, "-c", FAKE_VIEWER, str(out), "0" if how == "exit" else "60"],
+                            env=env, stdout=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    assert line.startswith("viewing ") and str(tmp_path) in line
+    if how == "sigterm":
+        assert Path(line.split()[1]).is_file()
+        proc.send_signal(signal.SIGTERM)
+    assert proc.wait(30) == (0 if how == "exit" else 128 + signal.SIGTERM)
+    assert not list(tmp_path.iterdir())
 
 
 def test_view_adds_the_blueprint_when_no_file_carries_it(inproc_run, tmp_path):
@@ -126,14 +165,14 @@ def test_view_adds_the_blueprint_when_no_file_carries_it(inproc_run, tmp_path):
     only = tmp_path / "only"
     only.mkdir()
     (only / "plant.rrd").write_bytes((out / "plant.rrd").read_bytes())
-    cmd = command(only)
-    assert cmd[-1].endswith(".rbl") and Path(cmd[-1]).exists()
+    cmd = command(only, tmp_path)
+    assert cmd[-1] == str(tmp_path / "blueprint.rbl") and Path(cmd[-1]).exists()
 
 
-def test_view_of_a_run_directory_fits_the_blueprint_to_its_data(inproc_run):
+def test_view_of_a_run_directory_fits_the_blueprint_to_its_data(inproc_run, tmp_path):
     from hil.view import command
     out, _ = inproc_run
-    cmd = command(out)
+    cmd = command(out, tmp_path)
     rbl = Path(cmd[-1])
     assert rbl.suffix == ".rbl" and rbl.stat().st_size > 0
     assert [s[0] for s in stores(rbl)] == ["blueprint"]
@@ -148,12 +187,13 @@ def test_the_3d_view_tracks_an_entity_with_geometry(inproc_run):
     assert tracked == "/world/car/body" and tracked in rows(out / "plant.rrd", static=True)
 
 
-def test_view_web_serves_on_the_ports_given_without_a_browser(inproc_run):
+def test_view_web_serves_on_the_ports_given_without_a_browser(inproc_run, tmp_path):
     from hil.view import command
     out, _ = inproc_run
-    cmd = command(out, web=True, port=19876, web_port=19090, open_browser=False)
+    cmd = command(out, tmp_path, web=True, port=19876, web_port=19090, open_browser=False)
     assert cmd[3:10] == ["--bind", "127.0.0.1", "--serve-web", "--port", "19876", "--web-viewer-port", "19090"]
-    assert "--web-viewer" in command(out, web=True) and "--port" not in command(out, web=True)
+    web = command(out, tmp_path, web=True)
+    assert "--web-viewer" in web and "--port" not in web
 
 
 def test_cones_turn_red_when_first_hit_as_the_kpi_counts_them(inproc_run):
