@@ -84,32 +84,29 @@ def command(run_dir: Path | None, scratch: Path, web: bool = False, live: str = 
 
 def view(run_dir: str | None, web: bool, live: str | None, dry_run: bool, port: int | None = None,
          web_port: int | None = None, open_browser: bool = True) -> int:
-    args = (None if run_dir is None else Path(run_dir), web, live or DEFAULT_LIVE, port, web_port, open_browser)
-    if dry_run:
-        scratch = Path(tempfile.mkdtemp(prefix="chassis-hil-view-"))
-        try:
-            print(shlex.join(command(args[0], scratch, *args[1:])))
-        except BaseException:
-            shutil.rmtree(scratch, ignore_errors=True)
-            raise
-        if any(scratch.iterdir()):
-            print(f"(the files it opens from {scratch} stay there for it: remove them when done)", file=sys.stderr)
-        else:
-            scratch.rmdir()
-        return 0
     # SIGTERM (how a served viewer is stopped) ends the viewer and removes the directory, as Ctrl-C does; one that
     # comes while the directory is being removed is ignored, so the removal completes
     previous = signal.signal(signal.SIGTERM, _terminated)
     scratch = Path(tempfile.mkdtemp(prefix="chassis-hil-view-"))
+    keep = False
     try:
-        cmd = command(args[0], scratch, *args[1:])
+        cmd = command(None if run_dir is None else Path(run_dir), scratch, web, live or DEFAULT_LIVE, port, web_port,
+                      open_browser)
+        if dry_run:
+            print(shlex.join(cmd))
+            keep = any(scratch.iterdir())           # the printed command opens them
+            if keep:
+                print(f"(the files it opens from {scratch} stay there for it: remove them when done)",
+                      file=sys.stderr)
+            return 0
         if not web and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and \
                 sys.platform == "linux":
             print("no display here: try --web (serves the viewer on 127.0.0.1)", file=sys.stderr)
         return subprocess.call(cmd, env=rerun_env())      # rerun's usage analytics off unless opted in
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        shutil.rmtree(scratch, ignore_errors=True)
+        if not keep:
+            shutil.rmtree(scratch, ignore_errors=True)
         signal.signal(signal.SIGTERM, previous)
 
 
