@@ -71,7 +71,7 @@ def afs_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
     trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)
     d.afs_on = act.update(trig, s.dt) and not s.slow
     if d.afs_on and s.authority > 0.0:
-        d.afs_target = into_turn(mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate), s,
+        d.afs_target = into_turn(mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate, s.speed, s.authority), s,
                                  mode.tuning.reference) + s.split_steer
     elif s.split_steer != 0.0:
         d.afs_target = s.split_steer
