@@ -29,8 +29,6 @@ class AfsTuning:
     max_deg: float = field(metadata=bounds(ge=0, doc="command limit (within the actuator's)"))
     rate_dps: float = field(metadata=POS)
     fade_dps: float = field(metadata=bounds(gt=0, doc="ramp to zero when inactive"))
-    sideslip_rate_loop_gain: float = field(metadata=bounds(gt=0, doc="bound on the sideslip-rate term's direct"
-                                                                     " loop gain, k a C_f / (m v)"))
 
 
 class AfsController:
@@ -39,30 +37,16 @@ class AfsController:
         self.limit = math.radians(min(tuning.max_deg, vm.afs_max_deg))
         self.rate = math.radians(min(tuning.rate_dps, vm.afs_rate_dps))
         self.fade = math.radians(tuning.fade_dps)
-        # the sideslip rate answers a steer at once: beta' = (F_yf + F_yr) / (m v) - r, and F_yf moves by a C_f per
-        # rad of steer (a: the front axle's authority, its stiffness left), so the term's own loop has the gain
-        # k a C_f / (m v): positive feedback, above 1 at low speed in the linear range; with the loop's delays (the
-        # bus, the cycle, the actuator, the tyre's lag) that is a limit cycle. k is bounded so that this gain stays
-        # at most `sideslip_rate_loop_gain`
-        self._beta_d_per_speed = tuning.sideslip_rate_loop_gain * vm.mass_kg / vm.cornering_stiffness_front_npr
         self.reset()
 
     def reset(self) -> None:
         self.command = 0.0
         self.integral = 0.0
 
-    def sideslip_rate_gain(self, speed: float, authority: float = 1.0) -> float:
-        """The law's sideslip-rate gain (rad per rad/s) at `speed` (m/s) and the front axle's `authority` (0..1):
-        the tuning's, within the loop-gain bound."""
-        if authority <= 0.0:
-            return self.t.k_beta_d_s
-        return min(self.t.k_beta_d_s, self._beta_d_per_speed * speed / authority)
-
-    def law(self, yaw_error: float, yaw_error_rate: float, beta: float, beta_rate: float, speed: float,
-            authority: float = 1.0) -> float:
+    def law(self, yaw_error: float, yaw_error_rate: float, beta: float, beta_rate: float) -> float:
         t = self.t
         return (-t.k_yaw_s * yaw_error - t.k_yaw_d_s2 * yaw_error_rate - t.k_yaw_i * self.integral
-                + t.k_beta * beta + self.sideslip_rate_gain(speed, authority) * beta_rate)
+                + t.k_beta * beta + t.k_beta_d_s * beta_rate)
 
     def reach(self, dt: float) -> tuple[float, float]:
         """The lowest and highest command this cycle can reach (the rate and angle limits)."""

@@ -62,17 +62,20 @@ class Parallel(Mode):
 
 
 def afs_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
-    """The standalone AFS law, when its activation (eqs. 20-21, with its hold) says so. Eq. 21 takes the sideslip
-    beyond the linear car's steady one: its 1 deg threshold is within what a stable car has in a steady turn near
-    the limit, where a countersteer only takes the turn away (the ESP's 4.8 deg is beyond it and takes the
-    sideslip itself). Beyond the front axle's force peak (no authority left) a steer change moves the front force
-    the other way than the law means: a countersteer that takes the slip angle back towards the peak raises the
-    force that turns a sliding car, so there the law fades out (the split feed-forward stays)."""
+    """The standalone AFS law, when its activation (eqs. 20-21, with its hold) says so. Eq. 21 and the law's
+    sideslip term take the sideslip beyond the linear car's steady one: the 1 deg threshold is within what a stable
+    car has in a steady turn near the limit, where a countersteer only takes the turn away (the ESP's 4.8 deg is
+    beyond it and takes the sideslip itself), and at low speed a turn's own sideslip is positive (kinematic), so
+    the term would steer further into every turn: at 0.81 rad per rad, with the sideslip-rate term, the ISO 3888-2
+    lane change at 43-45 km/h left the AFS angle in a limit cycle at its rate limit, at 1.2-2.0x no control's
+    yaw-rate error. Beyond the front axle's force peak (no authority left) a steer change moves
+    the front force the other way than the law means: a countersteer that takes the slip angle back towards the
+    peak raises the force that turns a sliding car, so there the law fades out (the split feed-forward stays)."""
     trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)
     d.afs_on = act.update(trig, s.dt) and not s.slow
     if d.afs_on and s.authority > 0.0:
-        d.afs_target = into_turn(mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta, s.beta_rate, s.speed, s.authority), s,
-                                 mode.tuning.reference) + s.split_steer
+        law = mode.afs.law(s.yaw_error, s.yaw_error_rate, s.beta_excess, s.beta_rate)
+        d.afs_target = into_turn(law, s, mode.tuning.reference) + s.split_steer
     elif s.split_steer != 0.0:
         d.afs_target = s.split_steer
     return d

@@ -1,56 +1,40 @@
-"""The standalone AFS law's sideslip-rate term against its own loop: the sideslip rate answers a steer at once
-(beta' = (F_yf + F_yr) / (m v) - r, F_yf moving by C_f per rad), so the term feeds back on itself with the gain
-k C_f / (m v), positive feedback that grows as the speed falls. Bounded to a 6 dB margin, a mild lane change at
-45 km/h no longer turns into a limit cycle of the AFS angle."""
+"""The standalone AFS law's sideslip term takes only the sideslip beyond the linear car's steady one (as its eq. 21
+trigger does): a stable turn's own sideslip, positive at low speed (kinematic), is no call to steer. Before, the
+term steered further into every low-speed turn, and with the sideslip-rate term the AFS angle ran a limit cycle
+at its rate limit on a mild lane change."""
 import math
 
 import pytest
 
 from ecu.afs import AfsController
 from ecu.calibration import load_tuning
+from ecu.esp import BrakeAllocator
+from ecu.modes import mode_class
+from ecu.modes.base import Situation
+from ecu.reference import steady_sideslip
 from hil.calibrate import vehicle_model
 from hil.runner import resolve, run_one
 from plant_sim.params import load_vehicle
 
 MIN_REVERSAL_DEG = 0.5       # a reversal of the command counts from this angle
-UNBOUNDED = 1e9              # a loop-gain bound that never binds (the tuning takes finite numbers only)
 
 
-@pytest.fixture(scope="module", params=["sedan", "suv"])
-def vm(request):
-    return vehicle_model(load_vehicle(request.param))
-
-
-def loop_gain(afs: AfsController, vm, speed: float, authority: float = 1.0) -> float:
-    """k a C_f / (m v): what the sideslip rate's answer to a steer feeds back through the term."""
-    return afs.sideslip_rate_gain(speed, authority) * authority * vm.cornering_stiffness_front_npr / (
-        vm.mass_kg * speed)
-
-
-def test_the_sideslip_rate_loop_keeps_its_margin_at_every_speed_and_authority(vm):
-    t = load_tuning().afs
-    afs = AfsController(t, vm)
-    for kmh in (20.0, 45.0, 60.0, 80.0, 100.0, 150.0, 250.0):
-        v = kmh / 3.6
-        for a in (1.0, 0.5, 0.1):
-            assert loop_gain(afs, vm, v, a) <= t.sideslip_rate_loop_gain * (1 + 1e-12)
-            assert afs.sideslip_rate_gain(v, a) <= t.k_beta_d_s
-        # a front axle with less stiffness left feeds back less: the bound widens as 1 / a
-        assert afs.sideslip_rate_gain(v, 0.5) >= afs.sideslip_rate_gain(v, 1.0)
-    assert loop_gain(afs, vm, 45 / 3.6) == pytest.approx(t.sideslip_rate_loop_gain)     # it binds here
-    # a front axle at its peak (no authority) does not answer a steer: nothing to bound
-    assert afs.sideslip_rate_gain(45 / 3.6, 0.0) == t.k_beta_d_s
-    # where the tuning's own gain keeps the margin, the bound leaves it alone
-    fast = 2.0 * t.k_beta_d_s * vm.cornering_stiffness_front_npr / (vm.mass_kg * t.sideslip_rate_loop_gain)
-    assert afs.sideslip_rate_gain(fast) == t.k_beta_d_s
-
-
-def test_the_bound_is_what_the_law_applies(vm):
-    afs = AfsController(load_tuning().afs, vm)
-    v, beta_rate = 12.5, 0.05
-    assert afs.law(0.0, 0.0, 0.0, beta_rate, v) == pytest.approx(afs.sideslip_rate_gain(v) * beta_rate)
-    unbounded = AfsController(load_tuning(overrides={"afs.sideslip_rate_loop_gain": UNBOUNDED}).afs, vm)
-    assert unbounded.sideslip_rate_gain(v) == load_tuning().afs.k_beta_d_s
+def test_a_stable_turns_own_sideslip_is_no_call_to_steer():
+    """A steady left turn at 40 km/h, 4 m/s^2, exactly on the reference, with the linear car's steady sideslip
+    (positive at this speed) beyond eq. 21's threshold: the law sees no sideslip beyond the steady one and the
+    command stays at zero; the same sideslip beyond the steady one (a sliding rear) is countersteered."""
+    vm = vehicle_model(load_vehicle("sedan"))
+    tuning = load_tuning()
+    mode = mode_class("afs")(tuning, vm, AfsController(tuning.afs, vm), BrakeAllocator(tuning.esp, vm))
+    v, ay = 40 / 3.6, 4.0
+    beta = steady_sideslip(vm, v, ay)
+    assert beta > math.radians(tuning.afs.activation.sideslip_deg)
+    s = Situation(dt=0.01, speed=v, yaw_rate=ay / v, ref_yaw_rate=ay / v, yaw_error=0.0, yaw_error_rate=0.0,
+                  beta=beta, beta_rate=0.0, oversteer=False, road_wheel_driver=0.05, slow=False, lat_accel=ay,
+                  beta_excess=0.0)
+    assert mode.step(s).afs_target in (None, 0.0)
+    sliding = mode.step(Situation(**{**s.__dict__, "beta_excess": beta, "beta_rate": 0.05}))
+    assert sliding.afs_target == pytest.approx(tuning.afs.k_beta * beta + tuning.afs.k_beta_d_s * 0.05)
 
 
 def reversals(rows) -> int:
@@ -59,18 +43,20 @@ def reversals(rows) -> int:
                and abs(cmd[j - 1]) > math.radians(MIN_REVERSAL_DEG))
 
 
-def lane_change(loop_gain_bound: float):
-    sets = {"road.mu": 0.6, "speed.initial_kmh": 45.0, "ecu.afs.sideslip_rate_loop_gain": loop_gain_bound}
-    return run_one(resolve("iso3888_2", "sedan", "afs", sets=sets), auth=False)
-
-
 def test_a_mild_lane_change_at_45_kmh_has_no_afs_limit_cycle():
-    """ISO 3888-2 at 45 km/h on friction 0.6, a lane change the uncontrolled car gets through: without the bound
-    the AFS angle reverses at its rate limit for seconds after the course (measured: 35 reversals), with it the
-    angle settles, and the yaw-rate error the oscillation added goes with it."""
-    bounded = lane_change(load_tuning().afs.sideslip_rate_loop_gain)
-    free = lane_change(UNBOUNDED)
-    assert reversals(bounded.ecu) <= 6
-    assert reversals(free.ecu) >= 3 * max(reversals(bounded.ecu), 5)
-    yaw = [r.report["kpi"]["yaw_rate_rms_error_dps"] for r in (bounded, free)]
-    assert yaw[0] < yaw[1]
+    """ISO 3888-2 at 45 km/h on friction 0.6, which the uncontrolled car gets through: before, the AFS angle
+    reversed at its rate limit for seconds after the course (measured: 35 reversals of more than 0.5 deg); now 3."""
+    run = run_one(resolve("iso3888_2", "sedan", "afs", sets={"road.mu": 0.6, "speed.initial_kmh": 45.0}),
+                  auth=False)
+    assert reversals(run.ecu) <= 6
+
+
+@pytest.mark.parametrize("vehicle", ["sedan", "suv"])
+def test_a_low_speed_lane_change_with_the_afs_keeps_the_yaw_error_of_no_control(vehicle):
+    """ISO 3888-2 at 43 km/h on friction 0.84, a case of none of the campaigns: `afs` and `parallel` within the
+    target's 1.1x `none`'s yaw-rate RMS error (measured before: 1.3-2.0x)."""
+    sets = {"road.mu": 0.84, "speed.initial_kmh": 43.0}
+    yaw = {m: run_one(resolve("iso3888_2", vehicle, m, sets=sets), auth=False).report["kpi"]["yaw_rate_rms_error_dps"]
+           for m in ("none", "afs", "parallel")}
+    for m in ("afs", "parallel"):
+        assert yaw[m] <= 1.1 * yaw["none"], (m, yaw)
