@@ -36,8 +36,15 @@ def swd_marks(sc, amplitude_rad: float) -> tuple[tuple[str, float], ...]:
     return (("BOS", bos), ("COS", cos), *((f"COS+{dt:.2f}", cos + dt) for dt, _ in kpi.SWD_RATIO_POINTS))
 
 
+def locked_percent(b: dict, none: str = "-") -> str:
+    """A stop's share on four locked wheels (kpi.braking's `locked_share`), in %; `none` without the wheel speeds."""
+    share = b.get("locked_share")
+    return num(None if share is None else share * 100, "{:.0f}", none)
+
+
 BRAKING_CELLS = (("stop dist. (m)", lambda b: num(b["stopping_distance_m"], "{:.1f}")),
                  ("ratio to ideal", lambda b: num(b["stopping_distance_ratio"])),
+                 ("wheels locked (%)", locked_percent),
                  ("heading change (deg)", lambda b: num(b["heading_change_deg"], "{:.1f}")),
                  ("lat. dev. (m)", lambda b: num(b["lateral_deviation_m"])),
                  ("braking", _verdict))

@@ -18,6 +18,7 @@ from .campaign.run import CampaignConfig, run_campaign
 from .fmt import num
 from .fmvss126 import procedure
 from .kpi import BRAKING_MAX_HEADING_DEG, BRAKING_MAX_LATERAL_M
+from .standards import locked_percent
 from .kpi_table import markdown as compare_table
 from .runner import resolve
 from .search import scan
@@ -83,11 +84,10 @@ def braking_row(vehicle: str, r: dict, locked: float | None = None) -> str:
     b = r["braking"]
     dist = "not stopped" if b["stopping_distance_m"] is None else num(b["stopping_distance_m"], "{:.1f}")
     verdict = {True: "pass", False: "FAIL", None: "not evaluated"}[b["pass"]]
-    share = b.get("locked_share")
     versus = "" if locked is None or b["stopping_distance_m"] is None else \
         num((b["stopping_distance_m"] / locked - 1) * 100, "{:+.1f} %")
     cells = (vehicle, r["mode"], dist, num(b["stopping_distance_ratio"], none=""),
-             "" if share is None else f"{share * 100:.0f}", num(locked, "{:.1f}", none=""), versus,
+             locked_percent(b, none=""), num(locked, "{:.1f}", none=""), versus,
              num(b.get("locked_wheel_stopping_distance_m"), "{:.1f}", none=""), num(b["heading_change_deg"], "{:.1f}"),
              num(b["lateral_deviation_m"]), verdict)
     return "| " + " | ".join(cells) + " |"

@@ -605,11 +605,13 @@ def test_braking_cells_for_the_tables():
     rep = {"braking": braking(stop())}
     b = rep["braking"]
     assert standards.cells(rep) == [("stop dist. (m)", f"{b['stopping_distance_m']:.1f}"),
-                                    ("ratio to ideal", "1.25"), ("heading change (deg)", "0.0"),
-                                    ("lat. dev. (m)", "0.00"), ("braking", "pass")]
+                                    ("ratio to ideal", "1.25"), ("wheels locked (%)", "-"),
+                                    ("heading change (deg)", "0.0"), ("lat. dev. (m)", "0.00"), ("braking", "pass")]
     assert standards.verdict(rep) is True and standards.standard(sc.standard).key == "braking"
     unfinished = {"braking": braking(stop(end_s=2.0))}
-    assert [cell for _, cell in standards.cells(unfinished)] == ["-", "-", "0.0", "0.00", "n/e"]
+    assert [cell for _, cell in standards.cells(unfinished)] == ["-", "-", "-", "0.0", "0.00", "n/e"]
+    # with the wheel speeds: the share of the stop on four locked wheels
+    assert dict(standards.cells({"braking": dict(b, locked_share=0.934)}))["wheels locked (%)"] == "93"
 
 
 @pytest.mark.parametrize("name", ["sedan", "suv"])
