@@ -18,10 +18,10 @@ from .campaign.run import CampaignConfig, run_campaign
 from .fmt import num
 from .fmvss126 import procedure
 from .kpi import BRAKING_MAX_HEADING_DEG, BRAKING_MAX_LATERAL_M
-from .standards import locked_percent
 from .kpi_table import markdown as compare_table
 from .runner import resolve
 from .search import scan
+from .standards import locked_percent
 
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
 VEHICLES = ("sedan", "suv")

@@ -68,9 +68,9 @@ def afs_demand(mode: Mode, act: Activator, s: Situation, d: Demand) -> Demand:
     beyond it and takes the sideslip itself), and at low speed a turn's own sideslip is positive (kinematic), so
     the term would steer further into every turn: at 0.81 rad per rad, with the sideslip-rate term, the ISO 3888-2
     lane change at 43-45 km/h left the AFS angle in a limit cycle at its rate limit, at 1.2-2.0x no control's
-    yaw-rate error. Beyond the front axle's force peak (no authority left) a steer change moves
-    the front force the other way than the law means: a countersteer that takes the slip angle back towards the
-    peak raises the force that turns a sliding car, so there the law fades out (the split feed-forward stays)."""
+    yaw-rate error. Beyond the front axle's force peak (no authority left) a steer change moves the front force
+    the other way than the law means: a countersteer that takes the slip angle back towards the peak raises the
+    force that turns a sliding car, so there the law fades out (the split feed-forward stays)."""
     trig = triggers(mode.tuning.afs.activation, s.yaw_error, s.ref_yaw_rate, s.beta_excess, s.beta_rate)
     d.afs_on = act.update(trig, s.dt) and not s.slow
     if d.afs_on and s.authority > 0.0:
