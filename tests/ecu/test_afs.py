@@ -2,6 +2,7 @@
 trigger does): a stable turn's own sideslip, positive at low speed (kinematic), is no call to steer. Before, the
 term steered further into every low-speed turn, and with the sideslip-rate term the AFS angle ran a limit cycle
 at its rate limit on a mild lane change."""
+import dataclasses
 import math
 
 import pytest
@@ -33,7 +34,7 @@ def test_a_stable_turns_own_sideslip_is_no_call_to_steer():
                   beta=beta, beta_rate=0.0, oversteer=False, road_wheel_driver=0.05, slow=False, lat_accel=ay,
                   beta_excess=0.0)
     assert mode.step(s).afs_target in (None, 0.0)
-    sliding = mode.step(Situation(**{**s.__dict__, "beta_excess": beta, "beta_rate": 0.05}))
+    sliding = mode.step(dataclasses.replace(s, beta_excess=beta, beta_rate=0.05))
     assert sliding.afs_target == pytest.approx(tuning.afs.k_beta * beta + tuning.afs.k_beta_d_s * 0.05)
 
 
